@@ -1,0 +1,26 @@
+//! The pure shading core: materials, lights and the lecture's reflection
+//! models, written to be read next to the slides.
+//!
+//! Nothing here knows about pixels, windows or terminals. Every function works
+//! on unit vectors in one frame: `N` the surface normal, `L` the unit vector
+//! from the surface toward the light, `V` the unit vector toward the viewer.
+
+mod fastmath;
+mod half_vector;
+mod lambert;
+mod light;
+mod material;
+mod model;
+mod phong;
+mod blinn_phong;
+mod radiance;
+
+pub use blinn_phong::blinn_phong;
+pub use fastmath::{exp_neg, ln_1m, pow_1m};
+pub use half_vector::HalfVector;
+pub use lambert::lambert;
+pub use light::{Light, LightSample, az_el_to_dir, dir_to_az_el};
+pub use material::Material;
+pub use model::Model;
+pub use phong::phong;
+pub use radiance::{ShadingPoint, radiance};
