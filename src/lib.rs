@@ -5,10 +5,10 @@
 //! as PFM, EXR or 8-bit sRGB PNG, or shown by a front end.
 #![forbid(unsafe_code)]
 
-pub mod shade;
-pub mod render;
 pub mod app;
 pub mod gui;
+pub mod render;
+pub mod shade;
 
 pub use render::{Film, PixelMode, RenderSettings, Renderer, Scene, render};
 pub use shade::{Light, Material, Model};

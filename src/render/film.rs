@@ -163,8 +163,8 @@ impl Film {
             }
             FilmFormat::Exr => {
                 let data: Vec<f32> = self.pixels.iter().flatten().copied().collect();
-                let img = image::Rgb32FImage::from_raw(w, h, data)
-                    .expect("buffer size matches the film");
+                let img =
+                    image::Rgb32FImage::from_raw(w, h, data).expect("buffer size matches the film");
                 img.save_with_format(path, image::ImageFormat::OpenExr)
                     .map_err(|e| image_error(e, &shown))
             }
@@ -226,8 +226,17 @@ impl Film {
             return None;
         }
         let read = |k: usize| {
-            let b = [data[4 * k], data[4 * k + 1], data[4 * k + 2], data[4 * k + 3]];
-            if scale < 0.0 { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) }
+            let b = [
+                data[4 * k],
+                data[4 * k + 1],
+                data[4 * k + 2],
+                data[4 * k + 3],
+            ];
+            if scale < 0.0 {
+                f32::from_le_bytes(b)
+            } else {
+                f32::from_be_bytes(b)
+            }
         };
         let mut film = Film::new(w, h);
         for j in 0..h {

@@ -1,13 +1,16 @@
 //! From a scene to a linear film: the lab-sphere renderer.
 
+mod adaptive;
 mod film;
+mod frame;
+mod kernel;
 mod naive;
 mod renderer;
 mod scene;
 mod settings;
 pub mod view;
 
-pub use film::{Film, FilmError, FilmFormat, srgb8, srgb_decode, srgb_encode};
+pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
 pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;

@@ -1,22 +1,380 @@
-//! TEMPORARY: replaced by the adaptive renderer in this same change.
-use super::{Film, RenderSettings, Scene, render_naive};
+//! The renderer: owns its scratch buffers, renders into a film it is given.
 
+use super::adaptive::{Breaks, hard_pixel_nodes, needs_hard};
+use super::frame::{Frame, FrameLight};
+use super::kernel::{Batch, shade};
+use super::view::{x_edge, y_edge};
+use super::{Film, PixelMode, RenderSettings, Scene};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError};
+
+/// Rows per band. Bands are the unit of parallel work; their layout depends
+/// only on the image size, so the output is the same for any thread count.
+const BAND: usize = 32;
+/// Pixel centres beyond the band that the smooth-pixel rule reads.
+const HALO: usize = 2;
+/// Hard-pixel nodes shaded in one batch.
+const FLUSH: usize = 4096;
+
+/// What one render did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RenderStats {
+    /// Points at which Lo was evaluated.
     pub samples: u64,
+    /// Pixels integrated by the hard-pixel rule (aa mode).
     pub hard_pixels: u64,
 }
 
+/// Renders scenes into films, reusing its buffers from frame to frame.
+///
+/// The output depends only on the scene and settings: the same inputs give
+/// the same pixels for any number of threads.
+#[derive(Debug)]
+pub struct Renderer {
+    frame: Frame,
+    /// The scene and settings `frame` was prepared for.
+    prepared: Option<(Scene, RenderSettings)>,
+    /// One scratch per worker thread, so no frame allocates once warm.
+    scratch: Vec<Mutex<Scratch>>,
+}
+
 #[derive(Debug, Default)]
-pub struct Renderer {}
+struct Scratch {
+    batch: Batch,
+    /// Centre samples of the band and its halo, per channel, row-major.
+    grid: [Vec<f32>; 3],
+    /// Per centre: bit 0 inside the disk, bit 1 + k the side of light k's
+    /// terminator, bit 16 + k the sign of its lobe's cosine (small n only).
+    code: Vec<u32>,
+    row_ok: Vec<bool>,
+    /// Hard pixels of the band: (column, row within the band).
+    hard: Vec<(usize, usize)>,
+    /// Per hard pixel: Σ w·Lo (r, g, b) and Σ w (covered fraction).
+    acc: Vec<[f64; 4]>,
+    /// Per queued node: its hard pixel and weight.
+    owner: Vec<usize>,
+    weight: Vec<f64>,
+    breaks: Breaks,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
 
 impl Renderer {
+    #[must_use]
     pub fn new() -> Self {
-        Self {}
+        Self {
+            frame: Frame::empty(),
+            prepared: None,
+            scratch: Vec::new(),
+        }
     }
-    pub fn invalidate(&mut self) {}
-    pub fn render_into(&mut self, scene: &Scene, settings: &RenderSettings, film: &mut Film) -> RenderStats {
-        *film = render_naive(scene, settings);
-        RenderStats::default()
+
+    /// Forgets everything derived from earlier frames, so the next render
+    /// starts from scratch (buffers are kept; they hold no results).
+    pub fn invalidate(&mut self) {
+        self.prepared = None;
     }
+
+    /// Renders `scene` into `film`, resizing it to the settings' size.
+    ///
+    /// The scene and settings must be valid (`validate()`); invalid numbers
+    /// give unspecified but finite-free-of-panic output.
+    pub fn render_into(
+        &mut self,
+        scene: &Scene,
+        settings: &RenderSettings,
+        film: &mut Film,
+    ) -> RenderStats {
+        let (w, h) = (settings.width, settings.height);
+        film.resize(w, h);
+        let current = self
+            .prepared
+            .as_ref()
+            .is_some_and(|(s, r)| s == scene && r == settings);
+        if !current {
+            self.frame.prepare(scene, settings);
+            self.prepared = Some((scene.clone(), *settings));
+        }
+        let threads = rayon::current_num_threads().max(1);
+        while self.scratch.len() < threads {
+            self.scratch.push(Mutex::new(Scratch::default()));
+        }
+        let samples = AtomicU64::new(0);
+        let hard = AtomicU64::new(0);
+        let (frame, scratch) = (&self.frame, &self.scratch);
+        film.pixels_mut()
+            .par_chunks_mut(BAND * w)
+            .enumerate()
+            .for_each(|(band, out)| {
+                let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+                let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                let j0 = band * BAND;
+                let j1 = (j0 + BAND).min(h);
+                let (n, k) = match settings.pixel {
+                    PixelMode::Centre => (centre_band(frame, &mut s, j0, j1, out), 0),
+                    PixelMode::Aa => aa_band(frame, &mut s, j0, j1, out),
+                };
+                samples.fetch_add(n, Ordering::Relaxed);
+                hard.fetch_add(k, Ordering::Relaxed);
+            });
+        RenderStats {
+            samples: samples.into_inner(),
+            hard_pixels: hard.into_inner(),
+        }
+    }
+}
+
+/// The indices of a row of `n` samples x₀ + k·dx at height y where a light's
+/// specular term can exceed the cull level; `None` if it is not bounded.
+fn row_spec_range(
+    light: &FrameLight,
+    y: f64,
+    x0: f64,
+    dx: f64,
+    n: usize,
+) -> Option<(usize, usize)> {
+    let lobe = light.lobe?;
+    let r = lobe.cull_radius?;
+    let (px, py) = lobe.peak;
+    let dy = (y - py).abs();
+    if dy > r {
+        return Some((0, 0));
+    }
+    let half = (r * r - dy * dy).sqrt();
+    let k0 = ((px - half - x0) / dx).ceil().max(0.0);
+    let k1 = ((px + half - x0) / dx).floor() + 1.0;
+    Some((k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize))
+}
+
+/// Shades the pixel centres of row `j` into the scratch batch.
+fn shade_centre_row(frame: &Frame, batch: &mut Batch, j: usize) {
+    let (w, h) = (frame.width, frame.height);
+    let x0 = x_edge(0.5, w);
+    let dx = x_edge(1.5, w) - x0;
+    let y = y_edge(j as f64 + 0.5, h);
+    batch.set_row(x0, dx, w, y);
+    for l in &frame.lights {
+        let range = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
+        batch.spec_ranges.push(range);
+    }
+    shade(frame, batch);
+}
+
+fn centre_band(frame: &Frame, s: &mut Scratch, j0: usize, j1: usize, out: &mut [[f32; 3]]) -> u64 {
+    let w = frame.width;
+    for j in j0..j1 {
+        shade_centre_row(frame, &mut s.batch, j);
+        let row = &mut out[(j - j0) * w..(j - j0 + 1) * w];
+        let b = &s.batch;
+        for (i, px) in row.iter_mut().enumerate() {
+            *px = [b.r[i], b.g[i], b.b[i]];
+        }
+    }
+    ((j1 - j0) * w) as u64
+}
+
+fn aa_band(
+    frame: &Frame,
+    s: &mut Scratch,
+    j0: usize,
+    j1: usize,
+    out: &mut [[f32; 3]],
+) -> (u64, u64) {
+    let (w, h) = (frame.width, frame.height);
+    let rows = j1 - j0 + 2 * HALO;
+    let Scratch {
+        batch,
+        grid,
+        code,
+        row_ok,
+        hard,
+        acc,
+        owner,
+        weight,
+        breaks,
+    } = s;
+    for g in grid.iter_mut() {
+        g.resize(rows * w, 0.0);
+    }
+    code.resize(rows * w, 0);
+    row_ok.clear();
+    let mut samples = 0u64;
+
+    // 1. Centre samples of the band and its halo, with region codes.
+    for rr in 0..rows {
+        let jj = (j0 + rr) as isize - HALO as isize;
+        let ok = jj >= 0 && (jj as usize) < h;
+        row_ok.push(ok);
+        if !ok {
+            continue;
+        }
+        shade_centre_row(frame, batch, jj as usize);
+        samples += w as u64;
+        let span = rr * w..(rr + 1) * w;
+        grid[0][span.clone()].copy_from_slice(&batch.r);
+        grid[1][span.clone()].copy_from_slice(&batch.g);
+        grid[2][span.clone()].copy_from_slice(&batch.b);
+        for (k, c) in code[span].iter_mut().enumerate() {
+            let n = glam::Vec3::new(batch.nx[k], batch.ny[k], batch.nz[k]);
+            let mut bits = u32::from(batch.inside[k] > 0.0);
+            // Lights past the 15th share no bits; for them the analytic
+            // guard and the error estimate still send crossed pixels on.
+            for (li, l) in frame.lights.iter().enumerate().take(15) {
+                let g = f64::from(n.dot(l.plane_a.as_vec3())) - l.plane_b;
+                bits |= u32::from(g > 0.0) << (li + 1);
+                if let Some(kink) = l.kink {
+                    bits |= u32::from(kink.value(l, n.as_dvec3()) > 0.0) << (li + 16);
+                }
+            }
+            *c = bits;
+        }
+    }
+
+    // 2. Classify every pixel; finish the smooth ones.
+    hard.clear();
+    let tol = frame.tolerance;
+    let bg = frame.background;
+    let (pw, ph) = (
+        x_edge(1.0, w) - x_edge(0.0, w),
+        y_edge(0.0, h) - y_edge(1.0, h),
+    );
+    let half_diag = 0.5 * (pw * pw + ph * ph).sqrt();
+    let pixel = pw.max(ph);
+    for jr in 0..j1 - j0 {
+        let j = j0 + jr;
+        let rr = jr + HALO;
+        let (yb, yt) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
+        for i in 0..w {
+            let (xl, xr) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
+            let (nx, ny) = (0f64.clamp(xl, xr), 0f64.clamp(yb, yt));
+            let (fx, fy) = (xl.abs().max(xr.abs()), yb.abs().max(yt.abs()));
+            let (near2, far2) = (nx * nx + ny * ny, fx * fx + fy * fy);
+            let px = &mut out[jr * w + i];
+            if near2 >= 1.0 {
+                *px = bg;
+                continue;
+            }
+            // Cheapest tests first; the analytic guard last.
+            let smooth = far2 < 1.0
+                && i >= HALO
+                && i + HALO < w
+                && row_ok[rr - HALO]
+                && row_ok[rr + HALO]
+                && uniform_stencil(code, w, rr, i);
+            let value = smooth
+                .then(|| smooth_pixel(grid, w, rr, i))
+                .filter(|(_, err)| *err <= tol)
+                .filter(|_| {
+                    let (cx, cy) = (0.5 * (xl + xr), 0.5 * (yb + yt));
+                    !needs_hard(frame, cx, cy, half_diag, far2.sqrt(), pixel)
+                });
+            match value {
+                Some((v, _)) => *px = v,
+                None => hard.push((i, jr)),
+            }
+        }
+    }
+
+    // 3. Integrate the hard pixels, shading their nodes in batches.
+    acc.clear();
+    acc.resize(hard.len(), [0.0; 4]);
+    owner.clear();
+    weight.clear();
+    batch.clear();
+    let flush =
+        |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>, acc: &mut [[f64; 4]]| {
+            shade(frame, batch);
+            for k in 0..batch.len() {
+                let a = &mut acc[owner[k]];
+                let wk = weight[k];
+                a[0] += wk * f64::from(batch.r[k]);
+                a[1] += wk * f64::from(batch.g[k]);
+                a[2] += wk * f64::from(batch.b[k]);
+                a[3] += wk;
+            }
+            let n = batch.len() as u64;
+            batch.clear();
+            owner.clear();
+            weight.clear();
+            n
+        };
+    for (p, &(i, jr)) in hard.iter().enumerate() {
+        let j = j0 + jr;
+        let square = (
+            x_edge(i as f64, w),
+            x_edge(i as f64 + 1.0, w),
+            y_edge(j as f64 + 1.0, h),
+            y_edge(j as f64, h),
+        );
+        hard_pixel_nodes(frame, square, breaks, |x, y, z, wt| {
+            batch.push_normal(x, y, z);
+            owner.push(p);
+            weight.push(wt);
+        });
+        if batch.len() >= FLUSH {
+            samples += flush(batch, owner, weight, acc);
+        }
+    }
+    samples += flush(batch, owner, weight, acc);
+    for (&(i, jr), a) in hard.iter().zip(acc.iter()) {
+        let outside = (1.0 - a[3]).max(0.0);
+        out[jr * w + i] = std::array::from_fn(|c| (a[c] + outside * f64::from(bg[c])) as f32);
+    }
+    (samples, hard.len() as u64)
+}
+
+/// Whether every centre the smooth rule reads lies in the same region
+/// (inside the disk, and on the same side of every terminator).
+#[inline]
+fn uniform_stencil(code: &[u32], w: usize, rr: usize, i: usize) -> bool {
+    let c = code[rr * w + i];
+    let at =
+        |dr: isize, di: isize| code[(rr as isize + dr) as usize * w + (i as isize + di) as usize];
+    [
+        (0, -2),
+        (0, -1),
+        (0, 1),
+        (0, 2),
+        (-2, 0),
+        (-1, 0),
+        (1, 0),
+        (2, 0),
+        (-1, -1),
+        (-1, 1),
+        (1, -1),
+        (1, 1),
+    ]
+    .iter()
+    .all(|&(dr, di)| at(dr, di) == c)
+}
+
+/// The smooth-pixel rule (see `adaptive`): the box average from centre
+/// samples to O(h⁶), and the size of its h⁴ term as the error estimate.
+#[inline]
+fn smooth_pixel(grid: &[Vec<f32>; 3], w: usize, rr: usize, i: usize) -> ([f32; 3], f32) {
+    let mut v = [0.0f32; 3];
+    let mut err = 0.0f32;
+    for (c, g) in grid.iter().enumerate() {
+        let row = |dr: usize| &g[(rr + dr - 2) * w + i - 2..(rr + dr - 2) * w + i + 3];
+        let (u2, u1, m, d1, d2) = (row(0), row(1), row(2), row(3), row(4));
+        let f = m[2];
+        let d2x = m[1] - 2.0 * f + m[3];
+        let d2y = u1[2] - 2.0 * f + d1[2];
+        let d4x = m[0] - 4.0 * m[1] + 6.0 * f - 4.0 * m[3] + m[4];
+        let d4y = u2[2] - 4.0 * u1[2] + 6.0 * f - 4.0 * d1[2] + d2[2];
+        let up = u1[1] - 2.0 * u1[2] + u1[3];
+        let down = d1[1] - 2.0 * d1[2] + d1[3];
+        let mixed = up - 2.0 * d2x + down;
+        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
+        // The average of a non-negative function is non-negative; the
+        // difference terms can undershoot by rounding next to a dark region.
+        v[c] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+        err = err.max(h4.abs());
+    }
+    (v, err)
 }

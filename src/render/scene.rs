@@ -44,9 +44,14 @@ impl Scene {
     pub fn validate(&self) -> Result<(), String> {
         self.material.validate()?;
         for (k, light) in self.lights.iter().enumerate() {
-            light.validate().map_err(|e| format!("light {}: {e}", k + 1))?;
+            light
+                .validate()
+                .map_err(|e| format!("light {}: {e}", k + 1))?;
         }
-        for (name, c) in [("ambient light", self.ambient_light), ("background", self.background)] {
+        for (name, c) in [
+            ("ambient light", self.ambient_light),
+            ("background", self.background),
+        ] {
             if !(c.is_finite() && c.min_element() >= 0.0) {
                 return Err(format!("{name} channels must be finite and ≥ 0, got {c}"));
             }

@@ -26,7 +26,10 @@ pub fn y_edge(j: f64, height: usize) -> f64 {
 #[inline]
 #[must_use]
 pub fn pixel_centre(i: usize, j: usize, width: usize, height: usize) -> (f64, f64) {
-    (x_edge(i as f64 + 0.5, width), y_edge(j as f64 + 0.5, height))
+    (
+        x_edge(i as f64 + 0.5, width),
+        y_edge(j as f64 + 0.5, height),
+    )
 }
 
 /// The image point of a pixel-space position (column, row as floats, with

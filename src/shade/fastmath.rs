@@ -41,7 +41,11 @@ pub fn exp_neg(x: f32) -> f32 {
                         + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
     // The low bits of `shifted` hold k + 0x40_0000 (two's complement in the
     // mantissa); rebias to the IEEE exponent 127 + k and shift into place.
-    let bits = shifted.to_bits().wrapping_sub(0x4B40_0000).wrapping_add(127) << 23;
+    let bits = shifted
+        .to_bits()
+        .wrapping_sub(0x4B40_0000)
+        .wrapping_add(127)
+        << 23;
     let v = p * f32::from_bits(bits);
     if underflow { 0.0 } else { v }
 }

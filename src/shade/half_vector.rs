@@ -32,7 +32,12 @@ impl HalfVector {
     /// per-frame constant is the correctly rounded bisector.
     #[must_use]
     pub fn new(l: Vec3, v: Vec3) -> Self {
-        let (l, v) = (l.as_dvec3(), v.as_dvec3());
+        // Normalised in f64: an f32 "unit" vector is only unit to ~6e-8,
+        // which would shift an n = 10⁷ lobe by a visible fraction of its width.
+        let (l, v) = (
+            l.as_dvec3().normalize_or_zero(),
+            v.as_dvec3().normalize_or_zero(),
+        );
         let s = l + v;
         let len = s.length();
         match (s / len).is_finite() && len > 1e-12 {

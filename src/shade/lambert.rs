@@ -21,7 +21,10 @@ mod tests {
     fn cosine_law() {
         assert_eq!(lambert(Vec3::Z, Vec3::Z), 1.0, "normal incidence");
         let sixty = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
-        assert!((lambert(Vec3::Z, sixty) - 0.5).abs() < 1e-7, "60° gives half");
+        assert!(
+            (lambert(Vec3::Z, sixty) - 0.5).abs() < 1e-7,
+            "60° gives half"
+        );
         assert_eq!(lambert(Vec3::Z, -Vec3::Z), 0.0, "no light from behind");
     }
 }

@@ -94,7 +94,9 @@ impl Light {
         match *self {
             Light::Directional { direction, .. } => {
                 if !direction.is_finite() || (direction.length() - 1.0).abs() > 1e-5 {
-                    return Err(format!("light direction must be a unit vector, got {direction}"));
+                    return Err(format!(
+                        "light direction must be a unit vector, got {direction}"
+                    ));
                 }
             }
             Light::Point { position, .. } => {
@@ -110,7 +112,10 @@ impl Light {
 /// Unit vector for azimuth/elevation in degrees (see [`Light::from_az_el`]).
 #[must_use]
 pub fn az_el_to_dir(az_deg: f32, el_deg: f32) -> Vec3 {
-    let (az, el) = (f64::from(az_deg).to_radians(), f64::from(el_deg).to_radians());
+    let (az, el) = (
+        f64::from(az_deg).to_radians(),
+        f64::from(el_deg).to_radians(),
+    );
     glam::DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()).as_vec3()
 }
 
@@ -120,7 +125,11 @@ pub fn az_el_to_dir(az_deg: f32, el_deg: f32) -> Vec3 {
 pub fn dir_to_az_el(d: Vec3) -> (f32, f32) {
     let d = d.as_dvec3();
     let el = d.z.clamp(-1.0, 1.0).asin().to_degrees();
-    let az = if d.x == 0.0 && d.y == 0.0 { 0.0 } else { d.y.atan2(d.x).to_degrees() };
+    let az = if d.x == 0.0 && d.y == 0.0 {
+        0.0
+    } else {
+        d.y.atan2(d.x).to_degrees()
+    };
     (az as f32, el as f32)
 }
 
@@ -130,9 +139,15 @@ mod tests {
 
     #[test]
     fn az_el_convention() {
-        assert!((az_el_to_dir(0.0, 90.0) - Vec3::Z).length() < 1e-7, "90° is head-on");
+        assert!(
+            (az_el_to_dir(0.0, 90.0) - Vec3::Z).length() < 1e-7,
+            "90° is head-on"
+        );
         assert!((az_el_to_dir(0.0, 0.0) - Vec3::X).length() < 1e-7);
-        assert!((az_el_to_dir(90.0, 0.0) - Vec3::Y).length() < 1e-7, "azimuth toward +y");
+        assert!(
+            (az_el_to_dir(90.0, 0.0) - Vec3::Y).length() < 1e-7,
+            "azimuth toward +y"
+        );
         let (az, el) = dir_to_az_el(az_el_to_dir(37.0, 21.0));
         assert!((az - 37.0).abs() < 1e-4 && (el - 21.0).abs() < 1e-4);
     }

@@ -5,6 +5,7 @@
 //! on unit vectors in one frame: `N` the surface normal, `L` the unit vector
 //! from the surface toward the light, `V` the unit vector toward the viewer.
 
+mod blinn_phong;
 mod fastmath;
 mod half_vector;
 mod lambert;
@@ -12,7 +13,6 @@ mod light;
 mod material;
 mod model;
 mod phong;
-mod blinn_phong;
 mod radiance;
 
 pub use blinn_phong::blinn_phong;

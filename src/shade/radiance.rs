@@ -21,7 +21,13 @@ pub struct ShadingPoint {
 /// dark side even when R·V > 0 there.
 #[inline(always)]
 #[must_use]
-pub fn light_factors(model: Model, shininess: f32, n: Vec3, l: Vec3, hv: &HalfVector) -> (f32, f32) {
+pub fn light_factors(
+    model: Model,
+    shininess: f32,
+    n: Vec3,
+    l: Vec3,
+    hv: &HalfVector,
+) -> (f32, f32) {
     let n_dot_l = n.dot(l);
     let diffuse = lambert(n, l);
     let spec = match model {
@@ -32,9 +38,11 @@ pub fn light_factors(model: Model, shininess: f32, n: Vec3, l: Vec3, hv: &HalfVe
     (diffuse, if n_dot_l > 0.0 { spec } else { 0.0 })
 }
 
-/// Lo = ka·Ia·ambient_colour + Σ_lights I·(kd·diffuse_colour·max(0, N·L)
-/// + ks·specular_colour·spec), per channel: the lecture's "Putting it
-/// together" with colours, as the shader computes it.
+/// The lecture's "Putting it together" with colours, per channel, as the
+/// shader computes it:
+///
+/// Lo = ka·Ia·ambient_colour
+///    + Σ_lights I·(kd·diffuse_colour·max(0, N·L) + ks·specular_colour·spec)
 #[must_use]
 pub fn radiance(
     material: &Material,
@@ -45,11 +53,14 @@ pub fn radiance(
 ) -> Vec3 {
     let mut lo = material.ka * ambient_light * material.ambient_color;
     for light in lights {
-        let Some(sample) = light.sample(point.p) else { continue };
+        let Some(sample) = light.sample(point.p) else {
+            continue;
+        };
         let hv = HalfVector::new_f32(sample.wi, point.v);
         let (d, s) = light_factors(model, material.shininess, point.n, sample.wi, &hv);
         lo += sample.radiance
-            * (material.kd * d * material.diffuse_color + material.ks * s * material.specular_color);
+            * (material.kd * d * material.diffuse_color
+                + material.ks * s * material.specular_color);
     }
     lo
 }

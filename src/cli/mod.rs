@@ -1,0 +1,712 @@
+//! The command line: `shadelab` opens the lab window, `shadelab render`
+//! renders the lab sphere to a file or times the renderer.
+//!
+//! Every failure is one line on stderr, `error: --flag: what was expected`,
+//! with exit code 2 for bad usage or values and 1 for I/O failures.
+
+mod parse;
+mod timing;
+
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{Args, Parser, Subcommand};
+use parse::{Rgb, Size};
+use shadelab::render::{
+    DEFAULT_TOLERANCE, Film, FilmError, FilmFormat, PixelMode, RenderSettings, Renderer, Scene,
+};
+use shadelab::{Light, Material, Model};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Shading Lab: an exact CPU renderer of a lit "lab sphere".
+///
+/// Without a subcommand, opens the lab window. `shadelab render` writes the
+/// sphere to an image file or times the renderer.
+#[derive(Debug, Parser)]
+#[command(name = "shadelab", version, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render the lab sphere to a PNG, PFM or EXR file, or time the renderer.
+    ///
+    /// The scene: a unit sphere at the origin seen head-on by an orthographic
+    /// camera (V = +z), the image covering x, y in [-1.1, 1.1], x to the
+    /// right, y up. Colours and light intensities are linear RGB, where 1 is
+    /// white; values above 1 are allowed. A value starting with '-' may be
+    /// given as `--light-dir -1,1,1` or `--light-dir=-1,1,1`.
+    #[command(after_help = "Examples:
+  shadelab render --out sphere.png
+  shadelab render --model phong --light-dir -1,1,1 --shininess 64 --out phong.png
+  shadelab render --light-dir 1,1,1 --light-dir -1,0,1 --light-color 1,0.2,0.2 --light-color 0.2,0.2,1 --out two.pfm
+  shadelab render --light-az 135 --light-el 45 --size 640x480 --pixel centre --out s.exr
+  shadelab render --size 512 --repeat 500")]
+    Render(RenderArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Reflection model: lambert, phong or blinn-phong.
+    #[arg(long, value_name = "MODEL", value_parser = parse::model,
+          default_value_t = Scene::default().model, help_heading = "Shading")]
+    pub model: Model,
+
+    /// Ambient reflection coefficient ka (finite, ≥ 0).
+    #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true,
+          default_value_t = Material::default().ka, help_heading = "Shading")]
+    pub ka: f32,
+
+    /// Diffuse reflection coefficient kd (finite, ≥ 0).
+    #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true,
+          default_value_t = Material::default().kd, help_heading = "Shading")]
+    pub kd: f32,
+
+    /// Specular reflection coefficient ks (finite, ≥ 0).
+    #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true,
+          default_value_t = Material::default().ks, help_heading = "Shading")]
+    pub ks: f32,
+
+    /// Specular exponent n, 0 to 1e7 (larger: a smaller, sharper highlight).
+    #[arg(long, value_name = "F", value_parser = parse::shininess, allow_hyphen_values = true,
+          default_value_t = Material::default().shininess, help_heading = "Shading")]
+    pub shininess: f32,
+
+    /// Material ambient colour, linear RGB.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          default_value_t = Rgb(Material::default().ambient_color), help_heading = "Shading")]
+    pub ambient_color: Rgb,
+
+    /// Material diffuse colour, linear RGB.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          default_value_t = Rgb(Material::default().diffuse_color), help_heading = "Shading")]
+    pub diffuse_color: Rgb,
+
+    /// Material specular colour, linear RGB.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          default_value_t = Rgb(Material::default().specular_color), help_heading = "Shading")]
+    pub specular_color: Rgb,
+
+    /// Direction toward a directional light (any non-zero vector; normalised).
+    /// Repeat for several lights. Without any light flag, the default scene's
+    /// light: white, from the upper left in front (azimuth 135°, elevation 45°).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse::direction, allow_hyphen_values = true,
+          help_heading = "Lights")]
+    pub light_dir: Vec<glam::Vec3>,
+
+    /// Light azimuth in degrees, about V from +x toward +y; needs --light-el.
+    /// An alternative to --light-dir; repeat both for several lights.
+    #[arg(long, value_name = "DEG", value_parser = parse::degrees, allow_hyphen_values = true,
+          help_heading = "Lights")]
+    pub light_az: Vec<f32>,
+
+    /// Light elevation in degrees from the image plane (90 = head-on, along
+    /// V); needs --light-az.
+    #[arg(long, value_name = "DEG", value_parser = parse::degrees, allow_hyphen_values = true,
+          help_heading = "Lights")]
+    pub light_el: Vec<f32>,
+
+    /// Light colour (intensity), linear RGB. None: white; one: every light;
+    /// otherwise exactly one per light, in order.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          help_heading = "Lights")]
+    pub light_color: Vec<Rgb>,
+
+    /// Ambient light Ia, linear RGB.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          default_value_t = Rgb(Scene::default().ambient_light), help_heading = "Lights")]
+    pub ambient: Rgb,
+
+    /// Radiance outside the sphere, linear RGB.
+    #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
+          default_value_t = Rgb(Scene::default().background), help_heading = "Image")]
+    pub background: Rgb,
+
+    /// Image size in pixels: W for a square, or WxH; each side 1 to 16384.
+    #[arg(long, value_name = "W|WxH", value_parser = parse::size, allow_hyphen_values = true,
+          default_value_t = Size { width: RenderSettings::default().width, height: RenderSettings::default().height },
+          help_heading = "Image")]
+    pub size: Size,
+
+    /// Pixel value: centre (one exact sample at the pixel centre; `center`
+    /// works too) or aa (the exact average over the pixel's square).
+    #[arg(long, value_name = "MODE", value_parser = parse::pixel,
+          default_value_t = RenderSettings::default().pixel, help_heading = "Image")]
+    pub pixel: PixelMode,
+
+    /// aa error bound: the absolute radiance error per pixel and channel
+    /// (1 = white) the sampler stays under; > 0. Ignored with --pixel centre.
+    #[arg(long, value_name = "F", value_parser = parse::tolerance, allow_hyphen_values = true,
+          default_value_t = DEFAULT_TOLERANCE, help_heading = "Image")]
+    pub tolerance: f32,
+
+    /// Output file; the extension picks the format: .png (8-bit sRGB),
+    /// .pfm or .exr (linear float). Required unless --repeat is given.
+    #[arg(
+        long,
+        value_name = "FILE",
+        allow_hyphen_values = true,
+        help_heading = "Output"
+    )]
+    pub out: Option<PathBuf>,
+
+    /// Time the renderer: render N + 1 frames from scratch (the first is a
+    /// warm-up, not counted) and print `median … ms, min … ms, max … ms over
+    /// N frames` (render time only, no encoding). With --out, also writes the
+    /// last frame, silently.
+    #[arg(long, value_name = "N", value_parser = parse::repeat, allow_hyphen_values = true,
+          help_heading = "Output")]
+    pub repeat: Option<u64>,
+}
+
+/// A failure, with the message shown after `error: `.
+#[derive(Debug, PartialEq, Eq)]
+pub enum CliError {
+    /// Bad usage or a bad value: exit code 2.
+    Usage(String),
+    /// Reading or writing failed: exit code 1.
+    Io(String),
+}
+
+impl CliError {
+    fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Io(_) => 1,
+        }
+    }
+
+    fn message(&self) -> &str {
+        match self {
+            CliError::Usage(m) | CliError::Io(m) => m,
+        }
+    }
+}
+
+/// Everything a render needs, checked.
+#[derive(Debug)]
+pub struct Plan {
+    pub scene: Scene,
+    pub settings: RenderSettings,
+    pub out: Option<PathBuf>,
+    pub repeat: Option<u64>,
+}
+
+/// The lights the flags ask for: from `--light-dir`, from `--light-az` and
+/// `--light-el` pairs, or the default scene's; then coloured.
+pub fn lights(args: &RenderArgs) -> Result<Vec<Light>, CliError> {
+    let usage = |m: String| Err(CliError::Usage(m));
+    let (az, el) = (&args.light_az, &args.light_el);
+    let by_angles = !az.is_empty() || !el.is_empty();
+    if !args.light_dir.is_empty() && by_angles {
+        let other = if az.is_empty() {
+            "--light-el"
+        } else {
+            "--light-az"
+        };
+        return usage(format!(
+            "{other}: cannot be combined with --light-dir; give lights either as X,Y,Z directions or as azimuth/elevation pairs"
+        ));
+    }
+    if az.len() != el.len() {
+        return usage(match (az.len(), el.len()) {
+            (_, 0) => "--light-az: needs --light-el too (the elevation in degrees)".to_string(),
+            (0, _) => "--light-el: needs --light-az too (the azimuth in degrees)".to_string(),
+            (a, e) => format!(
+                "--light-az: expected one --light-el per --light-az, got {a} azimuths and {e} elevations"
+            ),
+        });
+    }
+    let mut lights: Vec<Light> = if !args.light_dir.is_empty() {
+        args.light_dir
+            .iter()
+            .map(|&direction| Light::Directional {
+                direction,
+                color: glam::Vec3::ONE,
+            })
+            .collect()
+    } else if !az.is_empty() {
+        az.iter()
+            .zip(el)
+            .map(|(&a, &e)| Light::from_az_el(a, e, glam::Vec3::ONE))
+            .collect()
+    } else {
+        Scene::default().lights
+    };
+    match args.light_color.as_slice() {
+        [] => {}
+        [one] => lights.iter_mut().for_each(|l| l.set_color(one.0)),
+        many if many.len() == lights.len() => {
+            for (l, c) in lights.iter_mut().zip(many) {
+                l.set_color(c.0);
+            }
+        }
+        many => {
+            let default = if args.light_dir.is_empty() && az.is_empty() {
+                ", the default scene's"
+            } else {
+                ""
+            };
+            return usage(format!(
+                "--light-color: expected none (white), one (for every light) or one per light ({}{default}), got {}",
+                lights.len(),
+                many.len()
+            ));
+        }
+    }
+    Ok(lights)
+}
+
+/// Checks the flags together and builds the scene and settings. Pure: touches
+/// no file.
+pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
+    let scene = Scene {
+        material: Material {
+            ka: args.ka,
+            kd: args.kd,
+            ks: args.ks,
+            shininess: args.shininess,
+            ambient_color: args.ambient_color.0,
+            diffuse_color: args.diffuse_color.0,
+            specular_color: args.specular_color.0,
+        },
+        model: args.model,
+        lights: lights(args)?,
+        ambient_light: args.ambient.0,
+        background: args.background.0,
+    };
+    let settings = RenderSettings {
+        width: args.size.width,
+        height: args.size.height,
+        pixel: args.pixel,
+        tolerance: args.tolerance,
+    };
+    // The parsers already enforce all of this; the library has the last word.
+    scene.validate().map_err(CliError::Usage)?;
+    settings.validate().map_err(CliError::Usage)?;
+    match (&args.out, args.repeat) {
+        (None, None) => {
+            return Err(CliError::Usage(
+                "--out: required unless --repeat is given; expected a file name ending in .png, .pfm or .exr"
+                    .to_string(),
+            ));
+        }
+        (Some(out), _) if FilmFormat::from_path(out).is_none() => {
+            let e = FilmError::UnknownFormat(out.display().to_string());
+            return Err(CliError::Usage(format!("--out: {e}")));
+        }
+        _ => {}
+    }
+    Ok(Plan {
+        scene,
+        settings,
+        out: args.out.clone(),
+        repeat: args.repeat,
+    })
+}
+
+/// Fails early, before a long render, when `path` cannot be written. Leaves
+/// an existing file untouched and creates no file that was not there.
+fn probe_writable(path: &Path) -> Result<(), CliError> {
+    let io =
+        |e: std::io::Error| CliError::Io(format!("--out: cannot write '{}': {e}", path.display()));
+    match std::fs::OpenOptions::new().write(true).open(path) {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(path)
+                .map_err(io)?;
+            let _ = std::fs::remove_file(path);
+            Ok(())
+        }
+        Err(e) => Err(io(e)),
+    }
+}
+
+fn write_film(film: &Film, path: &Path) -> Result<(), CliError> {
+    film.write(path).map_err(|e| match e {
+        FilmError::UnknownFormat(_) => CliError::Usage(format!("--out: {e}")),
+        FilmError::Io { .. } | FilmError::Encode { .. } => CliError::Io(format!("--out: {e}")),
+    })
+}
+
+/// Prints a line on stdout; a closed pipe is not worth a panic.
+fn say(line: &str) {
+    let _ = writeln!(std::io::stdout(), "{line}");
+}
+
+/// `shadelab render`: returns the line to print on success.
+pub fn render(args: &RenderArgs) -> Result<String, CliError> {
+    let plan = plan(args)?;
+    if let Some(out) = &plan.out {
+        probe_writable(out)?;
+    }
+    let (w, h) = (plan.settings.width, plan.settings.height);
+    let mut renderer = Renderer::new();
+    let mut film = Film::new(w, h);
+    let line = if let Some(n) = plan.repeat {
+        let mut times = Vec::new();
+        for frame in 0..=n {
+            renderer.invalidate();
+            let start = Instant::now();
+            renderer.render_into(&plan.scene, &plan.settings, &mut film);
+            let elapsed = start.elapsed();
+            if frame > 0 {
+                times.push(elapsed);
+            }
+        }
+        timing::summarize(&times)
+            .expect("n ≥ 1 frames are timed")
+            .to_string()
+    } else {
+        renderer.render_into(&plan.scene, &plan.settings, &mut film);
+        let out = plan
+            .out
+            .as_deref()
+            .expect("plan requires --out without --repeat");
+        format!("wrote {} ({w}×{h}, {})", out.display(), plan.settings.pixel)
+    };
+    if let Some(out) = &plan.out {
+        write_film(&film, out)?;
+    }
+    Ok(line)
+}
+
+/// Joins a clap message into one line: value errors become
+/// `--flag: <parser's message>`; other errors keep their message and tip but
+/// drop the usage block.
+fn one_line(err: &clap::Error) -> String {
+    if err.kind() == ErrorKind::ValueValidation
+        && let (Some(ContextValue::String(arg)), Some(source)) = (
+            err.get(ContextKind::InvalidArg),
+            std::error::Error::source(err),
+        )
+    {
+        let flag = arg.split_whitespace().next().unwrap_or(arg);
+        return format!("{flag}: {source}");
+    }
+    let text = err.render().to_string();
+    let mut line = String::new();
+    for part in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if part.starts_with("Usage:") || part.starts_with("For more information") {
+            break;
+        }
+        if !line.is_empty() {
+            line.push_str(if line.ends_with(':') { " " } else { "; " });
+        }
+        line.push_str(part);
+    }
+    let line = line
+        .strip_prefix("error:")
+        .map_or(line.as_str(), str::trim_start);
+    format!("{line}; see --help")
+}
+
+fn fail(message: &str, code: u8) -> ExitCode {
+    let message = message.replace(['\n', '\r'], " ");
+    let _ = writeln!(std::io::stderr(), "error: {message}");
+    ExitCode::from(code)
+}
+
+/// The program.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            return match err.kind() {
+                ErrorKind::DisplayHelp
+                | ErrorKind::DisplayVersion
+                | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                    let _ = err.print();
+                    ExitCode::from(u8::try_from(err.exit_code()).unwrap_or(2))
+                }
+                _ => fail(&one_line(&err), 2),
+            };
+        }
+    };
+    match cli.command {
+        None => match shadelab::gui::run() {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(&format!("cannot open the lab window: {e}"), 1),
+        },
+        Some(Command::Render(args)) => match render(&args) {
+            Ok(line) => {
+                say(&line);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    fn args(line: &[&str]) -> Result<RenderArgs, clap::Error> {
+        let mut argv = vec!["shadelab", "render"];
+        argv.extend_from_slice(line);
+        Cli::try_parse_from(argv).map(|c| match c.command {
+            Some(Command::Render(a)) => a,
+            None => panic!("no subcommand"),
+        })
+    }
+
+    fn plan_of(line: &[&str]) -> Result<Plan, CliError> {
+        plan(&args(line).expect("parses"))
+    }
+
+    fn usage_of(line: &[&str]) -> String {
+        match plan_of(line) {
+            Err(CliError::Usage(m)) => m,
+            other => panic!("expected a usage error for {line:?}, got {other:?}"),
+        }
+    }
+
+    fn clap_line(line: &[&str]) -> String {
+        one_line(&args(line).expect_err("should not parse"))
+    }
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_are_the_librarys() {
+        let p = plan_of(&["--out", "x.png"]).unwrap();
+        assert_eq!(p.scene, Scene::default());
+        assert_eq!(p.settings, RenderSettings::default());
+        assert_eq!(p.repeat, None);
+    }
+
+    #[test]
+    fn flags_reach_the_scene() {
+        let p = plan_of(&[
+            "--model",
+            "phong",
+            "--ka",
+            "0.2",
+            "--kd",
+            "0.3",
+            "--ks",
+            "0.4",
+            "--shininess",
+            "7",
+            "--ambient",
+            "0.5,0.5,0.5",
+            "--ambient-color",
+            "1,0,0",
+            "--diffuse-color",
+            "0,1,0",
+            "--specular-color",
+            "0,0,1",
+            "--background",
+            "0.1,0.2,0.3",
+            "--size",
+            "64x48",
+            "--pixel",
+            "center",
+            "--tolerance",
+            "1e-3",
+            "--out",
+            "x.pfm",
+        ])
+        .unwrap();
+        let m = p.scene.material;
+        assert_eq!((m.ka, m.kd, m.ks, m.shininess), (0.2, 0.3, 0.4, 7.0));
+        assert_eq!(m.ambient_color, glam::Vec3::X);
+        assert_eq!(m.diffuse_color, glam::Vec3::Y);
+        assert_eq!(m.specular_color, glam::Vec3::Z);
+        assert_eq!(p.scene.model, Model::Phong);
+        assert_eq!(p.scene.ambient_light, glam::Vec3::splat(0.5));
+        assert_eq!(p.scene.background, glam::Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!((p.settings.width, p.settings.height), (64, 48));
+        assert_eq!(p.settings.pixel, PixelMode::Centre);
+        assert_eq!(p.settings.tolerance, 1e-3);
+    }
+
+    #[test]
+    fn lights_and_colours() {
+        let p = plan_of(&[
+            "--light-dir",
+            "-1,1,1",
+            "--light-dir=0,0,2",
+            "--out",
+            "x.png",
+        ])
+        .unwrap();
+        assert_eq!(p.scene.lights.len(), 2);
+        assert!(p.scene.lights.iter().all(|l| l.color() == glam::Vec3::ONE));
+        assert_eq!(
+            p.scene.lights[1],
+            Light::Directional {
+                direction: glam::Vec3::Z,
+                color: glam::Vec3::ONE
+            }
+        );
+        let p = plan_of(&[
+            "--light-dir",
+            "1,0,1",
+            "--light-dir",
+            "-1,0,1",
+            "--light-color",
+            "1,0,0",
+            "--light-color",
+            "0,0,1",
+            "--out",
+            "x.png",
+        ])
+        .unwrap();
+        assert_eq!(p.scene.lights[0].color(), glam::Vec3::X);
+        assert_eq!(p.scene.lights[1].color(), glam::Vec3::Z);
+        let p = plan_of(&[
+            "--light-az",
+            "10",
+            "--light-el",
+            "20",
+            "--light-az",
+            "-30",
+            "--light-el",
+            "40",
+            "--light-color",
+            "2,2,2",
+            "--out",
+            "x.png",
+        ])
+        .unwrap();
+        assert_eq!(
+            p.scene.lights,
+            vec![
+                Light::from_az_el(10.0, 20.0, glam::Vec3::splat(2.0)),
+                Light::from_az_el(-30.0, 40.0, glam::Vec3::splat(2.0)),
+            ]
+        );
+        // One colour recolours the default light.
+        let p = plan_of(&["--light-color", "0.5,0.5,0.5", "--out", "x.png"]).unwrap();
+        let mut expected = Scene::default().lights;
+        expected[0].set_color(glam::Vec3::splat(0.5));
+        assert_eq!(p.scene.lights, expected);
+    }
+
+    #[test]
+    fn light_flag_combinations() {
+        assert!(
+            usage_of(&["--light-az", "10", "--out", "x.png"])
+                .starts_with("--light-az: needs --light-el")
+        );
+        assert!(
+            usage_of(&["--light-el", "10", "--out", "x.png"])
+                .starts_with("--light-el: needs --light-az")
+        );
+        assert!(
+            usage_of(&[
+                "--light-az",
+                "1",
+                "--light-az",
+                "2",
+                "--light-el",
+                "3",
+                "--out",
+                "x.png"
+            ])
+            .contains("got 2 azimuths and 1 elevations")
+        );
+        assert!(
+            usage_of(&[
+                "--light-dir",
+                "0,0,1",
+                "--light-az",
+                "1",
+                "--light-el",
+                "2",
+                "--out",
+                "x.png"
+            ])
+            .starts_with("--light-az: cannot be combined with --light-dir")
+        );
+        let m = usage_of(&[
+            "--light-dir",
+            "0,0,1",
+            "--light-dir",
+            "1,0,0",
+            "--light-color",
+            "1,1,1",
+            "--light-color",
+            "1,1,1",
+            "--light-color",
+            "1,1,1",
+            "--out",
+            "x.png",
+        ]);
+        assert!(
+            m.starts_with("--light-color: ") && m.contains("(2), got 3"),
+            "{m}"
+        );
+        assert!(
+            usage_of(&[
+                "--light-color",
+                "1,1,1",
+                "--light-color",
+                "1,1,1",
+                "--out",
+                "x.png"
+            ])
+            .contains("(1, the default scene's), got 2")
+        );
+    }
+
+    #[test]
+    fn out_is_required_and_needs_a_known_extension() {
+        assert!(usage_of(&[]).starts_with("--out: required unless --repeat"));
+        assert!(plan_of(&["--repeat", "3"]).is_ok());
+        let m = usage_of(&["--out", "x.jpg"]);
+        assert!(
+            m.starts_with("--out: ") && m.contains("x.jpg") && m.contains(".png"),
+            "{m}"
+        );
+        assert!(usage_of(&["--out", "noext"]).starts_with("--out: "));
+        assert!(usage_of(&["--repeat", "2", "--out", "x.tif"]).starts_with("--out: "));
+        assert!(
+            plan_of(&["--out", "X.PNG"]).is_ok(),
+            "extensions are case-insensitive"
+        );
+    }
+
+    #[test]
+    fn value_errors_name_the_flag_on_one_line() {
+        assert_eq!(
+            clap_line(&["--light-dir", "0,0,0"]),
+            "--light-dir: expected a non-zero direction X,Y,Z, got '0,0,0'"
+        );
+        assert_eq!(
+            clap_line(&["--ka", "nan"]),
+            "--ka: expected a finite number ≥ 0, got 'nan'"
+        );
+        assert_eq!(
+            clap_line(&["--ks", "-1"]),
+            "--ks: expected a finite number ≥ 0, got '-1'"
+        );
+        assert!(clap_line(&["--size", "0"]).starts_with("--size: expected W or WxH"));
+        assert!(clap_line(&["--model", "gouraud"]).starts_with("--model: expected lambert"));
+        assert!(clap_line(&["--ambient", "1,2"]).starts_with("--ambient: expected a colour R,G,B"));
+        assert!(clap_line(&["--repeat", "0"]).starts_with("--repeat: "));
+    }
+
+    #[test]
+    fn other_clap_errors_are_one_line_too() {
+        for line in [&["--kz", "1"][..], &["--ka"], &["stray"]] {
+            let m = clap_line(line);
+            assert!(!m.contains('\n') && !m.starts_with("error"), "{m}");
+            assert!(m.ends_with("; see --help"), "{m}");
+        }
+        assert!(clap_line(&["--kz", "1"]).contains("'--kz'"));
+        assert!(clap_line(&["--ka"]).contains("--ka"));
+    }
+}

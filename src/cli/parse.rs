@@ -1,0 +1,364 @@
+//! Pure parsers for the command line's values: one function per kind of
+//! value, each returning the message shown after `error: --flag: `.
+
+use glam::{DVec3, Vec3};
+use shadelab::render::MAX_SIZE;
+use shadelab::{Model, PixelMode};
+use std::fmt;
+
+/// The largest shininess the lab accepts (the library's `MAX_SHININESS`,
+/// which it does not re-export).
+pub const MAX_SHININESS: f32 = 1e7;
+
+/// A user-supplied value as shown inside quotes in a message: control
+/// characters (a newline would break the one-line error) are escaped.
+fn shown(s: &str) -> String {
+    s.escape_debug().to_string()
+}
+
+/// A finite f32, or `None` (also for values like `1e39` that overflow f32).
+fn finite_f32(s: &str) -> Option<f32> {
+    s.trim().parse::<f32>().ok().filter(|v| v.is_finite())
+}
+
+/// Three comma-separated finite numbers, or `None`.
+fn three(s: &str) -> Option<[f64; 3]> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [a, b, c] = parts.as_slice() else {
+        return None;
+    };
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip([a, b, c]) {
+        *o = p.trim().parse::<f64>().ok().filter(|v| v.is_finite())?;
+    }
+    Some(out)
+}
+
+/// A reflection coefficient (`--ka`, `--kd`, `--ks`): finite and ≥ 0.
+pub fn coefficient(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|&v| v >= 0.0)
+        .ok_or_else(|| format!("expected a finite number ≥ 0, got '{}'", shown(s)))
+}
+
+/// The specular exponent: 0 to 10⁷.
+pub fn shininess(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|v| (0.0..=MAX_SHININESS).contains(v))
+        .ok_or_else(|| format!("expected a number from 0 to 1e7, got '{}'", shown(s)))
+}
+
+/// An angle in degrees: any finite number.
+pub fn degrees(s: &str) -> Result<f32, String> {
+    finite_f32(s).ok_or_else(|| format!("expected a finite angle in degrees, got '{}'", shown(s)))
+}
+
+/// The aa error bound: finite and > 0.
+pub fn tolerance(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|&v| v > 0.0)
+        .ok_or_else(|| format!("expected a finite number > 0, got '{}'", shown(s)))
+}
+
+/// The number of timed frames: a whole number ≥ 1.
+pub fn repeat(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or_else(|| format!("expected a whole number of frames ≥ 1, got '{}'", shown(s)))
+}
+
+/// The reflection model, by the library's names (case-insensitive).
+pub fn model(s: &str) -> Result<Model, String> {
+    s.trim()
+        .to_ascii_lowercase()
+        .parse()
+        .map_err(|_| format!("expected lambert, phong or blinn-phong, got '{}'", shown(s)))
+}
+
+/// The pixel mode (case-insensitive).
+pub fn pixel(s: &str) -> Result<PixelMode, String> {
+    s.trim()
+        .to_ascii_lowercase()
+        .parse()
+        .map_err(|_| format!("expected centre (or center) or aa, got '{}'", shown(s)))
+}
+
+/// A linear RGB colour `R,G,B`; it prints back in the form it parses from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rgb(pub Vec3);
+
+impl fmt::Display for Rgb {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{},{},{}", self.0.x, self.0.y, self.0.z)
+    }
+}
+
+/// A colour: three comma-separated finite numbers ≥ 0 (values above 1 are
+/// brighter than white, not clamped).
+pub fn rgb(s: &str) -> Result<Rgb, String> {
+    three(s)
+        .map(|c| DVec3::from_array(c).as_vec3())
+        .filter(|c| c.is_finite() && c.min_element() >= 0.0)
+        .map(Rgb)
+        .ok_or_else(|| {
+            format!(
+                "expected a colour R,G,B of three comma-separated finite numbers ≥ 0, got '{}'",
+                shown(s)
+            )
+        })
+}
+
+/// A light direction `X,Y,Z` (toward the light), normalised: any finite
+/// non-zero vector. A vector already of unit length to f32 precision is kept
+/// bit for bit, so `0,0,1` or a printed unit vector means exactly itself.
+pub fn direction(s: &str) -> Result<Vec3, String> {
+    let Some(d) = three(s) else {
+        return Err(format!(
+            "expected a direction X,Y,Z of three comma-separated finite numbers, got '{}'",
+            shown(s)
+        ));
+    };
+    let zero = || format!("expected a non-zero direction X,Y,Z, got '{}'", shown(s));
+    let d = DVec3::from_array(d);
+    let as_typed = d.as_vec3();
+    if as_typed.is_finite()
+        && (as_typed.as_dvec3().length() - 1.0).abs() <= 2.0 * f64::from(f32::EPSILON)
+    {
+        return Ok(as_typed);
+    }
+    // Scale by the largest component first so neither tiny nor huge vectors
+    // underflow or overflow on the way to unit length.
+    let scale = d.abs().max_element();
+    if scale == 0.0 {
+        return Err(zero());
+    }
+    let unit = (d / scale).normalize().as_vec3();
+    if unit.is_finite() && unit != Vec3::ZERO {
+        Ok(unit)
+    } else {
+        Err(zero())
+    }
+}
+
+/// The image size in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    pub width: usize,
+    pub height: usize,
+}
+
+impl fmt::Display for Size {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.width == self.height {
+            write!(f, "{}", self.width)
+        } else {
+            write!(f, "{}x{}", self.width, self.height)
+        }
+    }
+}
+
+/// `W` (a square) or `WxH` (`X` and `×` accepted too), each side 1 to
+/// [`MAX_SIZE`].
+pub fn size(s: &str) -> Result<Size, String> {
+    let err = || {
+        format!(
+            "expected W or WxH with each side 1 to {MAX_SIZE} pixels, got '{}'",
+            shown(s)
+        )
+    };
+    let side = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|v| (1..=MAX_SIZE).contains(v))
+    };
+    let parts: Vec<&str> = s.split(['x', 'X', '×']).collect();
+    match parts.as_slice() {
+        [w] => side(w).map(|w| Size {
+            width: w,
+            height: w,
+        }),
+        [w, h] => side(w).zip(side(h)).map(|(w, h)| Size {
+            width: w,
+            height: h,
+        }),
+        _ => None,
+    }
+    .ok_or_else(err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coefficients_are_finite_and_non_negative() {
+        assert_eq!(coefficient("0.25"), Ok(0.25));
+        assert_eq!(coefficient(" 0 "), Ok(0.0));
+        assert_eq!(coefficient("3"), Ok(3.0));
+        for bad in ["-0.1", "nan", "NaN", "inf", "-inf", "1e39", "", "x", "1,2"] {
+            let e = coefficient(bad).unwrap_err();
+            assert!(e.starts_with("expected a finite number ≥ 0"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn shininess_range() {
+        assert_eq!(shininess("0"), Ok(0.0));
+        assert_eq!(shininess("1e7"), Ok(1e7));
+        assert_eq!(shininess("32"), Ok(32.0));
+        for bad in ["-1", "1.0001e7", "1e8", "nan", "inf"] {
+            assert!(shininess(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn angles_tolerance_and_repeat() {
+        assert_eq!(degrees("-30"), Ok(-30.0));
+        assert!(degrees("nan").is_err());
+        assert!(degrees("inf").is_err());
+        assert_eq!(tolerance("1e-4"), Ok(1e-4));
+        for bad in ["0", "-1e-5", "nan", "inf"] {
+            assert!(tolerance(bad).is_err(), "{bad}");
+        }
+        assert_eq!(repeat("500"), Ok(500));
+        for bad in ["0", "-1", "1.5", "x", ""] {
+            assert!(repeat(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn model_and_pixel_names() {
+        assert_eq!(model("blinn-phong"), Ok(Model::BlinnPhong));
+        assert_eq!(model("Phong"), Ok(Model::Phong));
+        assert_eq!(model("lambert"), Ok(Model::Lambert));
+        assert!(model("gouraud").unwrap_err().contains("'gouraud'"));
+        assert_eq!(pixel("centre"), Ok(PixelMode::Centre));
+        assert_eq!(pixel("center"), Ok(PixelMode::Centre));
+        assert_eq!(pixel("aa"), Ok(PixelMode::Aa));
+        assert!(pixel("ssaa").is_err());
+    }
+
+    #[test]
+    fn colours() {
+        assert_eq!(rgb("1,0.5,0"), Ok(Rgb(Vec3::new(1.0, 0.5, 0.0))));
+        assert_eq!(rgb(" 2 , 2 , 2 "), Ok(Rgb(Vec3::splat(2.0))));
+        for bad in [
+            "1,2", "1,2,3,4", "a,b,c", "-1,0,0", "nan,0,0", "0,inf,0", "1e39,0,0", "", "1;2;3",
+        ] {
+            let e = rgb(bad).unwrap_err();
+            assert!(e.starts_with("expected a colour R,G,B"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn colour_display_round_trips() {
+        for c in [Vec3::ONE, Vec3::new(0.1, 0.7, 1e-5), Vec3::ZERO] {
+            assert_eq!(rgb(&Rgb(c).to_string()), Ok(Rgb(c)));
+        }
+    }
+
+    #[test]
+    fn directions_are_normalised() {
+        assert_eq!(direction("0,0,1"), Ok(Vec3::Z));
+        assert_eq!(direction("2,0,0"), Ok(Vec3::X));
+        assert_eq!(
+            direction("0,-1e-30,0"),
+            Ok(Vec3::NEG_Y),
+            "tiny vectors normalise"
+        );
+        assert_eq!(
+            direction("1e300,0,0"),
+            Ok(Vec3::X),
+            "huge vectors normalise"
+        );
+        let d = direction("-1,1,1").unwrap();
+        assert!((d.length() - 1.0).abs() < 1e-6);
+        assert!((d - Vec3::new(-1.0, 1.0, 1.0) / 3f32.sqrt()).length() < 1e-6);
+    }
+
+    #[test]
+    fn unit_directions_are_kept_exactly() {
+        let d = shadelab::shade::az_el_to_dir(30.0, 60.0);
+        let text = format!("{},{},{}", d.x, d.y, d.z);
+        assert_eq!(direction(&text), Ok(d));
+    }
+
+    #[test]
+    fn bad_directions() {
+        assert_eq!(
+            direction("0,0,0").unwrap_err(),
+            "expected a non-zero direction X,Y,Z, got '0,0,0'"
+        );
+        assert!(direction("-0,0,0").unwrap_err().contains("non-zero"));
+        for bad in ["1,2", "a,b,c", "nan,0,1", "0,0,inf", "1,2,3,4", ""] {
+            let e = direction(bad).unwrap_err();
+            assert!(e.starts_with("expected a direction X,Y,Z"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn sizes() {
+        assert_eq!(
+            size("512"),
+            Ok(Size {
+                width: 512,
+                height: 512
+            })
+        );
+        assert_eq!(
+            size("64x48"),
+            Ok(Size {
+                width: 64,
+                height: 48
+            })
+        );
+        assert_eq!(
+            size("64X48"),
+            Ok(Size {
+                width: 64,
+                height: 48
+            })
+        );
+        assert_eq!(
+            size("64×48"),
+            Ok(Size {
+                width: 64,
+                height: 48
+            })
+        );
+        assert_eq!(
+            size("16384"),
+            Ok(Size {
+                width: MAX_SIZE,
+                height: MAX_SIZE
+            })
+        );
+        for bad in [
+            "0", "16385", "64x0", "0x64", "64x", "x64", "axb", "-1", "64x48x2", "1.5", "",
+        ] {
+            let e = size(bad).unwrap_err();
+            assert!(e.starts_with("expected W or WxH"), "{bad}: {e}");
+        }
+        for s in [
+            Size {
+                width: 3,
+                height: 3,
+            },
+            Size {
+                width: 64,
+                height: 48,
+            },
+        ] {
+            assert_eq!(size(&s.to_string()), Ok(s));
+        }
+    }
+
+    #[test]
+    fn values_are_escaped_in_messages() {
+        let e = coefficient("1\n2").unwrap_err();
+        assert!(!e.contains('\n'), "{e}");
+    }
+}

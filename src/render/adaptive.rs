@@ -1,0 +1,347 @@
+//! Where the aa pixel mode spends its samples, and how it integrates the
+//! pixels that need more than a smooth-pixel rule.
+//!
+//! Smooth pixels. Where Lo is smooth over a pixel and its neighbours, the box
+//! average follows from the centre samples alone (Euler–Maclaurin in 2-D):
+//!
+//!   avg = f + (Δ²ₓf + Δ²ᵧf)/24 − 17/5760·(Δ⁴ₓf + Δ⁴ᵧf) + Δ²ₓΔ²ᵧf/576 + O(h⁶)
+//!
+//! with Δ the centred differences over neighbouring pixel centres. The last
+//! two terms are the h⁴ correction; its size is the pixel's error estimate.
+//! A pixel is integrated by the hard-pixel rule instead when the estimate
+//! exceeds the tolerance, when a discontinuity crosses its stencil (the
+//! silhouette, or a terminator where the gated specular jumps and the
+//! diffuse has a kink), or when a highlight narrower than a few pixels is
+//! near (sampling cannot be trusted to find it; it is located analytically).
+//!
+//! Hard pixels. The pixel is cut into pieces on which Lo is smooth: along y
+//! at every height where the structure of a row changes, along each row at
+//! the disk edge, the terminator crossings (both roots of a quadratic) and
+//! around the highlight's peak. Each piece gets a Gauss–Legendre rule after
+//! the substitution s = 3t² − 2t³, whose vanishing derivative at both ends
+//! absorbs the √ behaviour of N near the rim and of chords near tangencies.
+
+use super::frame::{Frame, FrameLight, Kink};
+use glam::DVec3;
+
+/// Gauss–Legendre nodes and weights on [0, 1], order 5.
+const GL_T: [f64; 5] = [
+    0.046_910_077_030_668,
+    0.230_765_344_947_158_5,
+    0.5,
+    0.769_234_655_052_841_5,
+    0.953_089_922_969_332,
+];
+const GL_W: [f64; 5] = [
+    0.118_463_442_528_094_5,
+    0.239_314_335_249_683_2,
+    0.284_444_444_444_444_4,
+    0.239_314_335_249_683_2,
+    0.118_463_442_528_094_5,
+];
+
+/// Lobe breakpoints, in multiples of the lobe's width scale.
+const LOBE_STEPS: [f64; 13] = [
+    -8.0, -4.0, -2.0, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0,
+];
+
+/// A lobe narrower than this many pixels is located analytically.
+pub(crate) const NARROW_LOBE_PIXELS: f64 = 3.0;
+/// A lobe narrower than this many pixels gets breakpoints in hard pixels.
+const SPLIT_LOBE_PIXELS: f64 = 8.0;
+
+/// The substitution s(t) = 3t² − 2t³ and its derivative.
+#[inline]
+fn smoothstep(t: f64) -> (f64, f64) {
+    (t * t * (3.0 - 2.0 * t), 6.0 * t * (1.0 - t))
+}
+
+/// Real roots of A·x² + 2B·x + C = 0, computed stably, appended to `out`.
+fn quadratic_roots(a: f64, b: f64, c: f64, out: &mut Vec<f64>) {
+    if a.abs() < 1e-14 {
+        if b.abs() > 1e-300 {
+            out.push(-c / (2.0 * b));
+        }
+        return;
+    }
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return;
+    }
+    let q = -(b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        out.push(0.0);
+    } else {
+        out.push(q / a);
+        out.push(c / q);
+    }
+}
+
+/// Whether a light's highlight is narrow enough to need analytic handling
+/// near this image point, and its width scale if so.
+fn lobe_near(
+    light: &FrameLight,
+    x: f64,
+    y: f64,
+    reach: f64,
+    max_pixels: f64,
+    pixel: f64,
+) -> Option<(f64, f64, f64)> {
+    let lobe = light.lobe?;
+    // (A NaN or infinite width is never narrow.)
+    if lobe.sigma.partial_cmp(&(max_pixels * pixel)) != Some(std::cmp::Ordering::Less) {
+        return None;
+    }
+    let radius = lobe.cull_radius.unwrap_or(10.0 * lobe.sigma);
+    let (px, py) = lobe.peak;
+    let dist = ((x - px).powi(2) + (y - py).powi(2)).sqrt();
+    (dist <= radius + reach).then_some((px, py, lobe.sigma))
+}
+
+/// Whether the analytic tests alone send a pixel fully inside the disk to
+/// the hard-pixel rule: a terminator may cross it, or a narrow highlight is
+/// near. `(cx, cy)` is its centre, `far` the distance of its farthest corner
+/// from the origin (< 1).
+pub(crate) fn needs_hard(
+    frame: &Frame,
+    cx: f64,
+    cy: f64,
+    half_diag: f64,
+    far: f64,
+    pixel: f64,
+) -> bool {
+    let z_min = (1.0 - far * far).max(0.0).sqrt().max(1e-12);
+    let nc = DVec3::new(cx, cy, (1.0 - cx * cx - cy * cy).max(0.0).sqrt());
+    frame
+        .lights
+        .iter()
+        .filter(|l| l.diffuse || l.specular)
+        .any(|l| {
+            // |∇(N·a)| in the image plane ≤ |a_xy| + |a_z|·r/z over the pixel.
+            let a = l.plane_a;
+            let grad = (a.x * a.x + a.y * a.y).sqrt() + a.z.abs() * far / z_min;
+            let g = nc.dot(a) - l.plane_b;
+            g.abs() <= grad * half_diag * 1.0001 + 1e-9
+                || (l.specular
+                    && lobe_near(l, cx, cy, half_diag, NARROW_LOBE_PIXELS, pixel).is_some())
+                || l.kink.is_some_and(|k| {
+                    // The lobe's own kink, where its cosine changes sign, for small n:
+                    // |∇(R·V)| ≤ 4(1 + r/z), |∇(N·H)| ≤ 1 + r/z.
+                    k.value(l, nc).abs() <= 4.0 * (1.0 + far / z_min) * half_diag * 1.0001 + 1e-9
+                })
+        })
+}
+
+/// Heights where the curve {N·a = b} on the sphere changes the structure of
+/// the rows of the pixel with sides x0, x1.
+fn plane_y_breaks(a: DVec3, b: f64, x0: f64, x1: f64, ys: &mut Vec<f64>) {
+    // The curve meets the pixel's vertical sides...
+    for x in [x0, x1] {
+        let k = a.x * x - b;
+        quadratic_roots(
+            a.y * a.y + a.z * a.z,
+            a.y * k,
+            k * k - a.z * a.z * (1.0 - x * x),
+            ys,
+        );
+    }
+    // ...has a horizontal tangent (a row touches it)...
+    quadratic_roots(
+        a.length_squared(),
+        -a.y * b,
+        b * b - (a.x * a.x + a.z * a.z),
+        ys,
+    );
+    // ...and meets the silhouette.
+    quadratic_roots(a.x * a.x + a.y * a.y, -a.y * b, b * b - a.x * a.x, ys);
+}
+
+/// Where the row at height y crosses the curve {N·a = b}: squaring
+/// a_x·x + (a_y·y − b) = −a_z·z gives a quadratic in x (its spurious root
+/// is a harmless extra breakpoint).
+fn plane_x_breaks(a: DVec3, b: f64, y: f64, xs: &mut Vec<f64>) {
+    let k = a.y * y - b;
+    quadratic_roots(
+        a.x * a.x + a.z * a.z,
+        a.x * k,
+        k * k - a.z * a.z * (1.0 - y * y),
+        xs,
+    );
+}
+
+/// Sign changes of `f` on [lo, hi], bracketed on a grid and bisected.
+fn segment_roots(f: impl Fn(f64) -> f64, lo: f64, hi: f64, out: &mut Vec<f64>) {
+    const GRID: usize = 12;
+    if lo >= hi || lo.is_nan() || hi.is_nan() {
+        return;
+    }
+    let at = |k: usize| lo + (hi - lo) * k as f64 / GRID as f64;
+    let mut prev = (lo, f(lo));
+    for k in 1..=GRID {
+        let x = at(k);
+        let fx = f(x);
+        if (prev.1 > 0.0) != (fx > 0.0) {
+            let (mut a, mut b, fa) = (prev.0, x, prev.1);
+            for _ in 0..48 {
+                let m = 0.5 * (a + b);
+                if (f(m) > 0.0) == (fa > 0.0) {
+                    a = m
+                } else {
+                    b = m
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        prev = (x, fx);
+    }
+}
+
+/// Scratch space for breakpoints.
+#[derive(Debug, Default)]
+pub(crate) struct Breaks {
+    ys: Vec<f64>,
+    xs: Vec<f64>,
+}
+
+/// Sorts, clips to [lo, hi] (always including both ends) and dedups.
+fn finish(v: &mut Vec<f64>, lo: f64, hi: f64) {
+    v.retain(|t| t.is_finite() && *t > lo && *t < hi);
+    v.push(lo);
+    v.push(hi);
+    v.sort_by(f64::total_cmp);
+    let eps = (hi - lo) * 1e-9;
+    v.dedup_by(|a, b| (*a - *b).abs() <= eps);
+}
+
+/// Emits the quadrature nodes of the hard pixel [x0,x1]×[y0,y1] that lie
+/// inside the disk: `emit(x, y, z, w)` with weights normalised so that a
+/// constant 1 integrates to the pixel's covered fraction.
+pub(crate) fn hard_pixel_nodes(
+    frame: &Frame,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    breaks: &mut Breaks,
+    mut emit: impl FnMut(f64, f64, f64, f64),
+) {
+    let area = (x1 - x0) * (y1 - y0);
+    let pixel = (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let half_diag = 0.5 * ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt();
+    let active = || frame.lights.iter().filter(|l| l.diffuse || l.specular);
+    let lobes = || {
+        active()
+            .filter(|l| l.specular)
+            .filter_map(|l| lobe_near(l, cx, cy, half_diag, SPLIT_LOBE_PIXELS, pixel))
+    };
+
+    // 1. Heights where the structure of a row changes.
+    let ys = &mut breaks.ys;
+    ys.clear();
+    ys.extend([-1.0, 1.0]);
+    for x in [x0, x1] {
+        if x.abs() < 1.0 {
+            let yc = (1.0 - x * x).sqrt();
+            ys.extend([-yc, yc]);
+        }
+    }
+    for l in active() {
+        plane_y_breaks(l.plane_a, l.plane_b, x0, x1, ys);
+    }
+    for l in active() {
+        match l.kink {
+            Some(Kink::Plane(h)) => plane_y_breaks(h, 0.0, x0, x1, ys),
+            Some(k @ Kink::Numeric(_)) => {
+                for x in [x0, x1] {
+                    if x.abs() < 1.0 {
+                        let yc = (1.0 - x * x).sqrt();
+                        let f = |y: f64| {
+                            k.value(l, DVec3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt()))
+                        };
+                        segment_roots(f, y0.max(-yc), y1.min(yc), ys);
+                    }
+                }
+            }
+            None => {}
+        }
+    }
+    for (_, py, s) in lobes() {
+        ys.extend(LOBE_STEPS.iter().map(|k| py + k * s));
+    }
+    finish(ys, y0, y1);
+
+    // 2. Rows: Gauss–Legendre in each y piece.
+    for yi in 0..ys.len() - 1 {
+        let (ya, yb) = (ys[yi], ys[yi + 1]);
+        for (&t, &wt) in GL_T.iter().zip(&GL_W) {
+            let (s, ds) = smoothstep(t);
+            let y = ya + (yb - ya) * s;
+            let wy = wt * (yb - ya) * ds;
+            let a2 = 1.0 - y * y;
+            if a2 <= 0.0 {
+                continue;
+            }
+            let chord = a2.sqrt();
+            let (lo, hi) = (x0.max(-chord), x1.min(chord));
+            if lo >= hi {
+                continue;
+            }
+            // 3. Along the row: the terminator crossings and the lobe.
+            let xs = &mut breaks.xs;
+            xs.clear();
+            for l in active() {
+                plane_x_breaks(l.plane_a, l.plane_b, y, xs);
+                match l.kink {
+                    Some(Kink::Plane(h)) => plane_x_breaks(h, 0.0, y, xs),
+                    Some(k @ Kink::Numeric(_)) => {
+                        let f = |x: f64| k.value(l, DVec3::new(x, y, (a2 - x * x).max(0.0).sqrt()));
+                        segment_roots(f, lo, hi, xs);
+                    }
+                    None => {}
+                }
+            }
+            for (px, py, s) in lobes() {
+                // The row's closest approach to the peak normal H = (px, py, pz):
+                // N·H is largest along the row where x/z = px/pz.
+                let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
+                let xm = if px.hypot(pz) > 1e-12 {
+                    px * chord / px.hypot(pz)
+                } else {
+                    px
+                };
+                xs.extend(LOBE_STEPS.iter().map(|k| xm + k * s));
+                xs.extend(LOBE_STEPS.iter().map(|k| px + k * s));
+            }
+            finish(xs, lo, hi);
+            for xi in 0..xs.len() - 1 {
+                let (xa, xb) = (xs[xi], xs[xi + 1]);
+                for (&u, &wu) in GL_T.iter().zip(&GL_W) {
+                    let (s, ds) = smoothstep(u);
+                    let x = xa + (xb - xa) * s;
+                    let wx = wu * (xb - xa) * ds;
+                    let z = (a2 - x * x).max(0.0).sqrt();
+                    emit(x, y, z, wy * wx / area);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_to_degree_nine() {
+        for p in 0..=9 {
+            let sum: f64 = GL_T.iter().zip(&GL_W).map(|(t, w)| w * t.powi(p)).sum();
+            assert!((sum - 1.0 / f64::from(p + 1)).abs() < 1e-15, "degree {p}");
+        }
+    }
+
+    #[test]
+    fn quadratic_roots_are_stable() {
+        let mut r = Vec::new();
+        quadratic_roots(1.0, -1e8 / 2.0, 1.0, &mut r);
+        r.sort_by(f64::total_cmp);
+        assert!((r[0] - 1e-8).abs() < 1e-20 && (r[1] - 1e8).abs() < 1e-4);
+    }
+}

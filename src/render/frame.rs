@@ -1,0 +1,247 @@
+//! Per-frame constants: everything that does not change from pixel to pixel
+//! is worked out once here, in f64 where it matters, then rounded.
+
+use super::{RenderSettings, Scene};
+use crate::shade::{HalfVector, Light, Model};
+use glam::{DVec3, Vec3};
+
+/// A light prepared for one frame.
+#[derive(Debug, Clone)]
+pub(crate) struct FrameLight {
+    pub kind: FrameLightKind,
+    /// light colour · kd · diffuse colour.
+    pub kd: [f32; 3],
+    /// light colour · ks · specular colour.
+    pub ks: [f32; 3],
+    /// Whether the diffuse term can be non-zero anywhere.
+    pub diffuse: bool,
+    /// Whether the specular term can be non-zero anywhere.
+    pub specular: bool,
+    /// The terminator as a plane: on the unit sphere, N·L > 0 ⟺ N·a > b.
+    pub plane_a: DVec3,
+    pub plane_b: f64,
+    /// Where the highlight sits and how far it reaches, if that is known.
+    pub lobe: Option<Lobe>,
+    /// For small exponents, where the lobe's cosine changes sign: a kink the
+    /// integration rules must not straddle.
+    pub kink: Option<Kink>,
+}
+
+/// The curve where a lobe's cosine (N·H or R·V) is 0. max(0, cos)^n is only
+/// C^⌈n−1⌉ there, which matters to the pixel rules for n < [`KINK_BELOW`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Kink {
+    /// Blinn-Phong with a directional light: the plane N·H = 0.
+    Plane(DVec3),
+    /// Any other lobe: found numerically from [`Kink::value`].
+    Numeric(Model),
+}
+
+/// Exponents from which max(0, cos)^n is smooth enough to ignore its kink.
+pub(crate) const KINK_BELOW: f32 = 8.0;
+
+impl FrameLight {
+    /// L at a point of the unit sphere, in f64.
+    pub fn dir_at(&self, n: DVec3) -> DVec3 {
+        match self.kind {
+            FrameLightKind::Directional { l, .. } => l.as_dvec3().normalize(),
+            FrameLightKind::Point { p } => (p.as_dvec3() - n).normalize_or_zero(),
+        }
+    }
+}
+
+impl Kink {
+    /// The lobe's cosine at normal `n`: N·H or R·V (V = +z).
+    pub fn value(&self, light: &FrameLight, n: DVec3) -> f64 {
+        match *self {
+            Kink::Plane(h) => n.dot(h),
+            Kink::Numeric(model) => {
+                let l = light.dir_at(n);
+                match model {
+                    Model::Phong => 2.0 * n.dot(l) * n.z - l.z,
+                    _ => n.dot((l + DVec3::Z).normalize_or_zero()),
+                }
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum FrameLightKind {
+    /// L and H are the same at every point: H is hoisted out of the loop.
+    Directional { l: Vec3, hv: HalfVector },
+    /// L = normalize(p − N) per point.
+    Point { p: Vec3 },
+}
+
+/// The specular highlight of one light, located analytically.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lobe {
+    /// The normal at the peak (N = H) as an image point (its x, y).
+    pub peak: (f64, f64),
+    /// Beyond this image-plane distance from `peak` the specular factor is
+    /// provably below `cull` (see `Frame::new`); `None`: no such bound.
+    pub cull_radius: Option<f64>,
+    /// The lobe's width scale in the image plane (an upper bound).
+    pub sigma: f64,
+}
+
+/// Everything a render needs that is constant over the frame.
+#[derive(Debug, Clone)]
+pub(crate) struct Frame {
+    pub width: usize,
+    pub height: usize,
+    /// ka · Ia · ambient colour.
+    pub ambient: [f32; 3],
+    pub background: [f32; 3],
+    pub model: Model,
+    pub shininess: f32,
+    pub lights: Vec<FrameLight>,
+    pub tolerance: f32,
+}
+
+/// The view direction of the lab sphere's orthographic camera.
+pub(crate) const VIEW: Vec3 = Vec3::Z;
+
+impl Frame {
+    /// Prepares `scene` for rendering with `settings`; `lights` is reused to
+    /// avoid an allocation per frame.
+    pub fn prepare(&mut self, scene: &Scene, settings: &RenderSettings) {
+        let m = &scene.material;
+        self.width = settings.width;
+        self.height = settings.height;
+        self.ambient = (m.ka * scene.ambient_light * m.ambient_color).to_array();
+        self.background = scene.background.to_array();
+        self.model = scene.model;
+        self.shininess = m.shininess;
+        self.tolerance = settings.tolerance;
+        self.lights.clear();
+        // The specular factor is dropped where it is provably below `cull`:
+        // a hundredth of the error bound, so culling costs at most 1 % of it.
+        let ks_max = (m.ks * m.specular_color).max_element();
+        for light in &scene.lights {
+            let color = light.color();
+            let kd = (color * m.kd * m.diffuse_color).to_array();
+            let ks = (color * m.ks * m.specular_color).to_array();
+            let diffuse = kd.iter().any(|&c| c > 0.0);
+            let specular = scene.model != Model::Lambert && ks.iter().any(|&c| c > 0.0);
+            let cull = f64::from(settings.tolerance) * 0.01
+                / f64::from((ks_max * color.max_element()).max(1e-30));
+            let (kind, plane_a, plane_b, peak_n, c2) = match *light {
+                Light::Directional { direction, .. } => {
+                    let hv = HalfVector::new(direction, VIEW);
+                    let c2 = f64::from(hv.c2);
+                    let peak = hv.defined.then_some(hv.h.as_dvec3());
+                    (
+                        FrameLightKind::Directional { l: direction, hv },
+                        direction.as_dvec3(),
+                        0.0,
+                        peak,
+                        c2,
+                    )
+                }
+                Light::Point { position, .. } => {
+                    let peak = point_light_peak(position.as_dvec3());
+                    let c2 = peak.map_or(0.0, |n| {
+                        let l = (position.as_dvec3() - n).normalize();
+                        0.25 * (l + VIEW.as_dvec3()).length_squared()
+                    });
+                    (
+                        FrameLightKind::Point { p: position },
+                        position.as_dvec3(),
+                        1.0,
+                        peak,
+                        c2,
+                    )
+                }
+            };
+            let lobe = if specular {
+                peak_n.map(|h| lobe_bounds(scene.model, f64::from(m.shininess), c2, cull, h, &kind))
+            } else {
+                None
+            };
+            let small_n = specular && m.shininess > 0.0 && m.shininess < KINK_BELOW;
+            let kink = match (&kind, scene.model) {
+                _ if !small_n => None,
+                (FrameLightKind::Directional { hv, .. }, Model::BlinnPhong) => {
+                    hv.defined.then(|| Kink::Plane(hv.h.as_dvec3()))
+                }
+                (_, model) => Some(Kink::Numeric(model)),
+            };
+            self.lights.push(FrameLight {
+                kink,
+                kind,
+                kd,
+                ks,
+                diffuse,
+                specular,
+                plane_a,
+                plane_b,
+                lobe,
+            });
+        }
+    }
+
+    pub fn empty() -> Self {
+        Self {
+            width: 1,
+            height: 1,
+            ambient: [0.0; 3],
+            background: [0.0; 3],
+            model: Model::Lambert,
+            shininess: 0.0,
+            lights: Vec::new(),
+            tolerance: 1.0,
+        }
+    }
+}
+
+/// The point of the unit sphere where N = H for a point light at `p`, by
+/// fixed-point iteration N ← normalize(normalize(p − N) + V); `None` when it
+/// does not settle (the light inside the sphere, or behind it).
+fn point_light_peak(p: DVec3) -> Option<DVec3> {
+    let v = VIEW.as_dvec3();
+    let mut n = (p.normalize_or_zero() + v).try_normalize()?;
+    for _ in 0..64 {
+        let l = (p - n).try_normalize()?;
+        let next = (l + v).try_normalize()?;
+        if (next - n).length() < 1e-13 {
+            return Some(next);
+        }
+        n = next;
+    }
+    None
+}
+
+/// Bounds on a lobe: how far it reaches in the image plane and its width.
+///
+/// The image point (x, y) of a normal N is its projection, so for the peak
+/// normal H the image distance ρ = |(x, y) − (H.x, H.y)| ≤ |N − H| = √(2d).
+/// - Blinn-Phong: (1 − d)^n ≤ e^(−n·d) ≤ e^(−n·ρ²/2).
+/// - Phong: 1 − R·V ≥ 2c²·d for d ≤ 1, so the factor ≤ e^(−n·c²·ρ²); near the
+///   other solution of R = V (N = −H) the shader's gate N·L > 0 fails, and
+///   between the two the factor is ≤ e^(−2n·c⁴). The bound is used only when
+///   that is below `cull` too, and only for a directional light (for a point
+///   light H moves across the surface).
+fn lobe_bounds(model: Model, n: f64, c2: f64, cull: f64, h: DVec3, kind: &FrameLightKind) -> Lobe {
+    let peak = (h.x, h.y);
+    let k = match model {
+        Model::BlinnPhong => 0.5,
+        _ => c2,
+    };
+    let directional = matches!(kind, FrameLightKind::Directional { .. });
+    let ln_cull = (1.0 / cull.max(1e-300)).ln().max(0.0);
+    let phong_tail_ok = model != Model::Phong || (-2.0 * n * c2 * c2) < -ln_cull;
+    let cull_radius =
+        (directional && n > 0.0 && k > 1e-6 && phong_tail_ok).then(|| (ln_cull / (n * k)).sqrt());
+    let sigma = if n > 0.0 && k > 1e-6 {
+        (1.0 / (2.0 * n * k)).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    Lobe {
+        peak,
+        cull_radius,
+        sigma,
+    }
+}

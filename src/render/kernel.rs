@@ -1,0 +1,251 @@
+//! The shading kernel: Lo for a batch of points on the lab sphere.
+//!
+//! Structure-of-arrays and branch-free inner loops, so the compiler turns
+//! them into SIMD code; the shading math itself is the scalar code of
+//! `crate::shade`, inlined, so every path of the renderer shades alike.
+
+use super::frame::{Frame, FrameLight, FrameLightKind, VIEW};
+use crate::shade::{HalfVector, Model, blinn_phong, lambert, phong};
+use glam::Vec3;
+
+/// A batch of surface points and the radiance computed for them.
+#[derive(Debug, Default)]
+pub(crate) struct Batch {
+    pub nx: Vec<f32>,
+    pub ny: Vec<f32>,
+    pub nz: Vec<f32>,
+    /// 1 inside the disk, 0 outside.
+    pub inside: Vec<f32>,
+    pub r: Vec<f32>,
+    pub g: Vec<f32>,
+    pub b: Vec<f32>,
+    /// Per light of the frame, the index range where its specular term is
+    /// evaluated (the rest is provably below the cull level); empty = all.
+    pub spec_ranges: Vec<(usize, usize)>,
+}
+
+impl Batch {
+    pub fn len(&self) -> usize {
+        self.nx.len()
+    }
+
+    pub fn clear(&mut self) {
+        for v in [
+            &mut self.nx,
+            &mut self.ny,
+            &mut self.nz,
+            &mut self.inside,
+            &mut self.r,
+            &mut self.g,
+            &mut self.b,
+        ] {
+            v.clear();
+        }
+        self.spec_ranges.clear();
+    }
+
+    /// Fills the batch with the `count` image points x = x0 + k·dx at height
+    /// y, and computes the normal (and inside mask) of each.
+    pub fn set_row(&mut self, x0: f64, dx: f64, count: usize, y: f64) {
+        self.clear();
+        let yf = y as f32;
+        for k in 0..count {
+            let x = (x0 + dx * k as f64) as f32;
+            let r2 = x * x + yf * yf;
+            self.nx.push(x);
+            self.ny.push(yf);
+            self.nz.push((1.0 - r2).max(0.0).sqrt());
+            self.inside.push(if r2 <= 1.0 { 1.0 } else { 0.0 });
+        }
+    }
+
+    /// Appends a point known to lie on the sphere, with its normal computed
+    /// in f64 by the caller (accurate near the rim).
+    pub fn push_normal(&mut self, x: f64, y: f64, z: f64) {
+        self.nx.push(x as f32);
+        self.ny.push(y as f32);
+        self.nz.push(z as f32);
+        self.inside.push(1.0);
+    }
+}
+
+/// Computes Lo for every point of the batch.
+///
+/// Compiled for AVX-512, AVX2 + FMA and the x86-64 baseline, chosen at run
+/// time, so one binary runs on any x86-64 and uses the widest vectors the
+/// processor has. No path fuses a multiply and an add (Rust never contracts
+/// floating-point expressions), so every path gives the same bits.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+pub(crate) fn shade(frame: &Frame, batch: &mut Batch) {
+    let n = batch.len();
+    let Batch {
+        nx,
+        ny,
+        nz,
+        inside,
+        r,
+        g,
+        b,
+        spec_ranges,
+    } = batch;
+    let (nx, ny, nz, inside) = (&nx[..n], &ny[..n], &nz[..n], &inside[..n]);
+    r.clear();
+    g.clear();
+    b.clear();
+    let [ar, ag, ab] = frame.ambient;
+    let [br, bg, bb] = frame.background;
+    for &m in inside {
+        r.push(br + m * (ar - br));
+        g.push(bg + m * (ag - bg));
+        b.push(bb + m * (ab - bb));
+    }
+    let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
+    for (li, light) in frame.lights.iter().enumerate() {
+        if light.diffuse {
+            diffuse(light, nx, ny, nz, inside, r, g, b);
+        }
+        if light.specular {
+            let (k0, k1) = spec_ranges.get(li).copied().unwrap_or((0, n));
+            let (k0, k1) = (k0.min(n), k1.min(n));
+            if k0 < k1 {
+                let s = k0..k1;
+                let (nx, ny, nz, inside) = (
+                    &nx[s.clone()],
+                    &ny[s.clone()],
+                    &nz[s.clone()],
+                    &inside[s.clone()],
+                );
+                let (r, g, b) = (&mut r[s.clone()], &mut g[s.clone()], &mut b[s]);
+                match frame.model {
+                    Model::Lambert => {}
+                    Model::Phong => {
+                        specular(light, frame.shininess, phong, nx, ny, nz, inside, r, g, b)
+                    }
+                    Model::BlinnPhong => specular(
+                        light,
+                        frame.shininess,
+                        blinn_phong,
+                        nx,
+                        ny,
+                        nz,
+                        inside,
+                        r,
+                        g,
+                        b,
+                    ),
+                }
+            }
+        }
+    }
+}
+
+/// L at a point for a light of this kind.
+#[inline(always)]
+fn light_dir(kind: &FrameLightKind, n: Vec3) -> Vec3 {
+    match *kind {
+        FrameLightKind::Directional { l, .. } => l,
+        FrameLightKind::Point { p } => {
+            let d = p - n;
+            d * (1.0 / d.length_squared().max(1e-30).sqrt())
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn diffuse(
+    light: &FrameLight,
+    nx: &[f32],
+    ny: &[f32],
+    nz: &[f32],
+    inside: &[f32],
+    r: &mut [f32],
+    g: &mut [f32],
+    b: &mut [f32],
+) {
+    let n = nx.len();
+    let (ny, nz, inside, r, g, b) = (
+        &ny[..n],
+        &nz[..n],
+        &inside[..n],
+        &mut r[..n],
+        &mut g[..n],
+        &mut b[..n],
+    );
+    let [kr, kg, kb] = light.kd;
+    // One loop per kind, so the loop body has no branch on the light.
+    match light.kind {
+        FrameLightKind::Directional { l, .. } => {
+            for k in 0..n {
+                let d = lambert(Vec3::new(nx[k], ny[k], nz[k]), l) * inside[k];
+                r[k] += kr * d;
+                g[k] += kg * d;
+                b[k] += kb * d;
+            }
+        }
+        kind @ FrameLightKind::Point { .. } => {
+            for k in 0..n {
+                let nn = Vec3::new(nx[k], ny[k], nz[k]);
+                let d = lambert(nn, light_dir(&kind, nn)) * inside[k];
+                r[k] += kr * d;
+                g[k] += kg * d;
+                b[k] += kb * d;
+            }
+        }
+    }
+}
+
+/// The gated specular term (zero where N·L ≤ 0, as in the shader).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn specular(
+    light: &FrameLight,
+    shininess: f32,
+    lobe: impl Fn(Vec3, &HalfVector, f32) -> f32,
+    nx: &[f32],
+    ny: &[f32],
+    nz: &[f32],
+    inside: &[f32],
+    r: &mut [f32],
+    g: &mut [f32],
+    b: &mut [f32],
+) {
+    let n = nx.len();
+    let (ny, nz, inside, r, g, b) = (
+        &ny[..n],
+        &nz[..n],
+        &inside[..n],
+        &mut r[..n],
+        &mut g[..n],
+        &mut b[..n],
+    );
+    let [kr, kg, kb] = light.ks;
+    match light.kind {
+        FrameLightKind::Directional { l, hv } => {
+            for k in 0..n {
+                let nn = Vec3::new(nx[k], ny[k], nz[k]);
+                let s = lobe(nn, &hv, shininess);
+                let s = if nn.dot(l) > 0.0 { s * inside[k] } else { 0.0 };
+                r[k] += kr * s;
+                g[k] += kg * s;
+                b[k] += kb * s;
+            }
+        }
+        FrameLightKind::Point { .. } => {
+            for k in 0..n {
+                let nn = Vec3::new(nx[k], ny[k], nz[k]);
+                let l = light_dir(&light.kind, nn);
+                let hv = HalfVector::new_f32(l, VIEW);
+                let s = lobe(nn, &hv, shininess);
+                let s = if nn.dot(l) > 0.0 { s * inside[k] } else { 0.0 };
+                r[k] += kr * s;
+                g[k] += kg * s;
+                b[k] += kb * s;
+            }
+        }
+    }
+}

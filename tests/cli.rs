@@ -1,0 +1,523 @@
+//! The `shadelab render` command line, run as a user runs it: the built
+//! binary in a temporary directory. Images stay small (≤ 128²) so these tests
+//! are fast whatever the renderer does.
+
+use shadelab::render::Film;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> Run {
+    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs");
+    Run {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn tempdir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("a temp dir")
+}
+
+/// Runs `shadelab render <args>` and insists it succeeds.
+fn render_ok(dir: &Path, args: &[&str]) -> Run {
+    let mut argv = vec!["render"];
+    argv.extend_from_slice(args);
+    let r = run_in(dir, &argv);
+    assert_eq!(r.code, Some(0), "{args:?} failed: {}", r.stderr);
+    assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
+    r
+}
+
+/// Renders to `name` in `dir` and returns the file's bytes.
+fn render_file(dir: &Path, name: &str, args: &[&str]) -> Vec<u8> {
+    let mut argv = args.to_vec();
+    argv.extend_from_slice(&["--out", name]);
+    let r = render_ok(dir, &argv);
+    let line = r.stdout.trim_end();
+    assert!(line.starts_with(&format!("wrote {name} (")), "{line}");
+    assert_eq!(r.stdout.lines().count(), 1, "{}", r.stdout);
+    std::fs::read(dir.join(name)).expect("the file was written")
+}
+
+fn pfm(dir: &Path, args: &[&str]) -> Vec<u8> {
+    render_file(dir, "x.pfm", args)
+}
+
+fn brightness(p: [f32; 3]) -> f32 {
+    p.iter().sum()
+}
+
+#[test]
+fn png_renders_and_decodes() {
+    let dir = tempdir();
+    let r = render_ok(dir.path(), &["--size", "64", "--out", "sphere.png"]);
+    assert_eq!(r.stdout, "wrote sphere.png (64×64, aa)\n");
+    let img = image::open(dir.path().join("sphere.png"))
+        .expect("decodes")
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (64, 64));
+    let centre: u32 = img.get_pixel(32, 32).0.iter().map(|&c| u32::from(c)).sum();
+    let corner: u32 = img.get_pixel(0, 0).0.iter().map(|&c| u32::from(c)).sum();
+    assert!(centre > corner, "centre {centre} vs corner {corner}");
+    assert_eq!(corner, 0, "the default background is black");
+}
+
+#[test]
+fn pfm_has_its_header_and_length() {
+    let dir = tempdir();
+    let bytes = pfm(dir.path(), &["--size", "64x48", "--pixel", "centre"]);
+    let header = b"PF\n64 48\n-1\n";
+    assert!(
+        bytes.starts_with(header),
+        "{:?}",
+        &bytes[..16.min(bytes.len())]
+    );
+    assert_eq!(bytes.len(), header.len() + 64 * 48 * 3 * 4);
+    let film = Film::from_pfm(&bytes).expect("a valid PFM");
+    assert!(brightness(film.get(32, 24)) > brightness(film.get(0, 0)));
+}
+
+#[test]
+fn exr_renders_and_decodes() {
+    let dir = tempdir();
+    render_file(dir.path(), "sphere.exr", &["--size", "40x30"]);
+    let img = image::open(dir.path().join("sphere.exr"))
+        .expect("decodes")
+        .to_rgb32f();
+    assert_eq!(img.dimensions(), (40, 30));
+    assert!(brightness(img.get_pixel(20, 15).0) > brightness(img.get_pixel(0, 0).0));
+}
+
+#[test]
+fn size_w_by_h() {
+    let dir = tempdir();
+    let r = render_ok(
+        dir.path(),
+        &["--size", "64x48", "--pixel", "center", "--out", "s.png"],
+    );
+    assert_eq!(r.stdout, "wrote s.png (64×48, centre)\n");
+    let img = image::open(dir.path().join("s.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+}
+
+#[test]
+fn every_shading_flag_is_accepted() {
+    let dir = tempdir();
+    let args = [
+        "--model",
+        "phong",
+        "--ka",
+        "0.2",
+        "--kd",
+        "0.6",
+        "--ks",
+        "0.8",
+        "--shininess",
+        "100",
+        "--ambient",
+        "0.5,0.5,0.5",
+        "--ambient-color",
+        "1,0,0",
+        "--diffuse-color",
+        "0,1,0",
+        "--specular-color",
+        "1,1,1",
+        "--background",
+        "0.1,0.1,0.1",
+        "--size",
+        "32",
+        "--tolerance",
+        "1e-3",
+    ];
+    let film = Film::from_pfm(&pfm(dir.path(), &args)).unwrap();
+    let corner = film.get(0, 0);
+    assert!(
+        corner.iter().all(|&c| (c - 0.1).abs() < 1e-6),
+        "background {corner:?}"
+    );
+    let lambert =
+        Film::from_pfm(&pfm(dir.path(), &["--model", "lambert", "--size", "32"])).unwrap();
+    let blinn = Film::from_pfm(&pfm(dir.path(), &["--size", "32"])).unwrap();
+    assert!(
+        lambert.max_abs_diff(&blinn) > 0.01,
+        "the model flag changes the picture"
+    );
+}
+
+#[test]
+fn several_lights_with_their_colours() {
+    let dir = tempdir();
+    let base = [
+        "--ka", "0", "--ks", "0", "--size", "64", "--pixel", "centre",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        "--light-dir",
+        "-1,0,1",
+        "--light-color",
+        "1,0,0",
+        "--light-dir=1,0,1",
+        "--light-color",
+        "0,0,1",
+    ]);
+    let film = Film::from_pfm(&pfm(dir.path(), &args)).unwrap();
+    let (left, right) = (film.get(12, 32), film.get(52, 32));
+    assert!(
+        left[0] > 2.0 * left[2] && left[1] == 0.0,
+        "left is lit red: {left:?}"
+    );
+    assert!(
+        right[2] > 2.0 * right[0] && right[1] == 0.0,
+        "right is lit blue: {right:?}"
+    );
+
+    // One colour applies to every light.
+    let mut args = base.to_vec();
+    args.extend([
+        "--light-dir",
+        "-1,0,1",
+        "--light-dir",
+        "1,0,1",
+        "--light-color",
+        "0,1,0",
+    ]);
+    let film = Film::from_pfm(&pfm(dir.path(), &args)).unwrap();
+    assert!(film.pixels().iter().all(|p| p[0] == 0.0 && p[2] == 0.0));
+    assert!(film.get(12, 32)[1] > 0.0 && film.get(52, 32)[1] > 0.0);
+}
+
+#[test]
+fn light_directions_are_normalised() {
+    let dir = tempdir();
+    let a = pfm(dir.path(), &["--light-dir", "0,0,1", "--size", "32"]);
+    let b = pfm(dir.path(), &["--light-dir", "0,0,7.5", "--size", "32"]);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn az_el_equals_the_equivalent_direction() {
+    let dir = tempdir();
+    for (az, el) in [(30.0f32, 60.0f32), (135.0, 45.0), (-100.0, 10.0)] {
+        let d = shadelab::shade::az_el_to_dir(az, el);
+        let (az, el) = (az.to_string(), el.to_string());
+        let dir_text = format!("{},{},{}", d.x, d.y, d.z);
+        let by_angles = pfm(
+            dir.path(),
+            &["--light-az", &az, "--light-el", &el, "--size", "48"],
+        );
+        let by_dir = pfm(dir.path(), &["--light-dir", &dir_text, "--size", "48"]);
+        assert!(by_angles == by_dir, "az {az} el {el} vs {dir_text}");
+    }
+    // Exactly representable: azimuth 0, elevation 0 is +x.
+    let by_angles = pfm(
+        dir.path(),
+        &["--light-az", "0", "--light-el", "0", "--size", "48"],
+    );
+    let by_dir = pfm(dir.path(), &["--light-dir", "2,0,0", "--size", "48"]);
+    assert!(by_angles == by_dir);
+}
+
+#[test]
+fn no_light_flag_means_the_default_scenes_light() {
+    let dir = tempdir();
+    let default = pfm(dir.path(), &["--size", "48"]);
+    let explicit = pfm(
+        dir.path(),
+        &["--light-az", "135", "--light-el", "45", "--size", "48"],
+    );
+    assert!(default == explicit);
+}
+
+fn parse_ms(s: &str) -> f64 {
+    let v: f64 = s.parse().unwrap_or_else(|_| panic!("'{s}' is a number"));
+    assert!(v.is_finite() && v >= 0.0, "{v}");
+    v
+}
+
+#[test]
+fn repeat_prints_one_timing_line() {
+    let dir = tempdir();
+    let r = render_ok(dir.path(), &["--size", "32", "--repeat", "3"]);
+    assert_eq!(r.stdout.lines().count(), 1, "{}", r.stdout);
+    let line = r.stdout.trim_end();
+    let rest = line.strip_prefix("median ").expect(line);
+    let (median, rest) = rest.split_once(" ms, min ").expect(line);
+    let (min, rest) = rest.split_once(" ms, max ").expect(line);
+    let max = rest.strip_suffix(" ms over 3 frames").expect(line);
+    let (median, min, max) = (parse_ms(median), parse_ms(min), parse_ms(max));
+    assert!(min <= median && median <= max, "{line}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no file without --out"
+    );
+}
+
+#[test]
+fn repeat_with_out_writes_the_last_frame() {
+    let dir = tempdir();
+    let r = render_ok(
+        dir.path(),
+        &["--size", "32x16", "--repeat", "2", "--out", "r.pfm"],
+    );
+    assert!(
+        r.stdout.trim_end().ends_with(" ms over 2 frames"),
+        "{}",
+        r.stdout
+    );
+    assert_eq!(r.stdout.lines().count(), 1);
+    let bytes = std::fs::read(dir.path().join("r.pfm")).unwrap();
+    assert_eq!(
+        Film::from_pfm(&bytes).map(|f| (f.width(), f.height())),
+        Some((32, 16))
+    );
+}
+
+#[test]
+fn help_documents_every_flag() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["render", "--help"]);
+    assert_eq!(r.code, Some(0));
+    for flag in [
+        "--model",
+        "--light-dir",
+        "--light-color",
+        "--light-az",
+        "--light-el",
+        "--ka",
+        "--kd",
+        "--ks",
+        "--shininess",
+        "--ambient ",
+        "--ambient-color",
+        "--diffuse-color",
+        "--specular-color",
+        "--size",
+        "--pixel",
+        "--tolerance",
+        "--background",
+        "--out",
+        "--repeat",
+    ] {
+        assert!(
+            r.stdout.contains(flag),
+            "{flag} is missing from\n{}",
+            r.stdout
+        );
+    }
+    assert!(r.stdout.contains("[default: blinn-phong]"));
+    assert!(r.stdout.contains("[default: 512]"));
+    assert!(r.stdout.contains("degrees"));
+    let top = run_in(dir.path(), &["--help"]);
+    assert_eq!(top.code, Some(0));
+    assert!(top.stdout.contains("render"));
+}
+
+#[test]
+fn version() {
+    let r = run_in(&std::env::temp_dir(), &["--version"]);
+    assert_eq!(r.code, Some(0));
+    assert_eq!(
+        r.stdout.trim_end(),
+        format!("shadelab {}", env!("CARGO_PKG_VERSION"))
+    );
+}
+
+/// Runs `shadelab render <args>` in a fresh directory and checks the failure:
+/// the exit code, one line on stderr naming `flag`, nothing on stdout, no
+/// panic, no file left behind. Returns the line.
+fn assert_bad(args: &[&str], flag: &str, code: i32) -> String {
+    let dir = tempdir();
+    let mut argv = vec!["render"];
+    argv.extend_from_slice(args);
+    let r = run_in(dir.path(), &argv);
+    assert!(
+        !r.stderr.contains("panicked"),
+        "{args:?} panicked: {}",
+        r.stderr
+    );
+    assert_eq!(
+        r.code,
+        Some(code),
+        "{args:?}: exit code; stderr: {}",
+        r.stderr
+    );
+    let line = r.stderr.strip_suffix('\n').unwrap_or(&r.stderr);
+    assert!(
+        !line.contains('\n'),
+        "{args:?}: more than one line:\n{}",
+        r.stderr
+    );
+    assert!(line.starts_with("error: "), "{args:?}: {line}");
+    assert!(
+        line.contains(flag),
+        "{args:?}: '{line}' does not name {flag}"
+    );
+    assert_eq!(r.stdout, "", "{args:?}");
+    let left: Vec<PathBuf> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(left.is_empty(), "{args:?} left {left:?}");
+    line.to_string()
+}
+
+macro_rules! bad {
+    ($($name:ident: [$($arg:expr),* $(,)?] => $flag:expr, $code:expr;)*) => {$(
+        #[test]
+        fn $name() {
+            assert_bad(&[$($arg),*], $flag, $code);
+        }
+    )*};
+}
+
+bad! {
+    ka_nan: ["--ka", "nan", "--size", "16", "--out", "x.png"] => "--ka", 2;
+    kd_inf: ["--kd", "inf", "--size", "16", "--out", "x.png"] => "--kd", 2;
+    ks_negative: ["--ks", "-0.5", "--size", "16", "--out", "x.png"] => "--ks", 2;
+    ka_not_a_number: ["--ka", "lots", "--size", "16", "--out", "x.png"] => "--ka", 2;
+    ka_overflowing_f32: ["--ka", "1e39", "--size", "16", "--out", "x.png"] => "--ka", 2;
+    shininess_negative: ["--shininess", "-1", "--size", "16", "--out", "x.png"] => "--shininess", 2;
+    shininess_too_large: ["--shininess", "1e8", "--size", "16", "--out", "x.png"] => "--shininess", 2;
+    shininess_nan: ["--shininess", "NaN", "--size", "16", "--out", "x.png"] => "--shininess", 2;
+    light_dir_zero: ["--light-dir", "0,0,0", "--size", "16", "--out", "x.png"] => "--light-dir", 2;
+    light_dir_two_numbers: ["--light-dir", "1,2", "--size", "16", "--out", "x.png"] => "--light-dir", 2;
+    light_dir_letters: ["--light-dir", "a,b,c", "--size", "16", "--out", "x.png"] => "--light-dir", 2;
+    light_dir_nan: ["--light-dir", "nan,0,1", "--size", "16", "--out", "x.png"] => "--light-dir", 2;
+    light_dir_inf: ["--light-dir", "0,inf,1", "--size", "16", "--out", "x.png"] => "--light-dir", 2;
+    light_color_malformed: ["--light-color", "1,2", "--size", "16", "--out", "x.png"] => "--light-color", 2;
+    light_color_negative: ["--light-color", "1,-1,1", "--size", "16", "--out", "x.png"] => "--light-color", 2;
+    light_color_inf: ["--light-color", "inf,1,1", "--size", "16", "--out", "x.png"] => "--light-color", 2;
+    light_colors_mismatched: [
+        "--light-dir", "1,0,1", "--light-dir", "-1,0,1",
+        "--light-color", "1,0,0", "--light-color", "0,1,0", "--light-color", "0,0,1",
+        "--size", "16", "--out", "x.png",
+    ] => "--light-color", 2;
+    light_colors_for_the_default_light: [
+        "--light-color", "1,0,0", "--light-color", "0,1,0", "--size", "16", "--out", "x.png",
+    ] => "--light-color", 2;
+    light_az_without_el: ["--light-az", "30", "--size", "16", "--out", "x.png"] => "--light-el", 2;
+    light_el_without_az: ["--light-el", "30", "--size", "16", "--out", "x.png"] => "--light-az", 2;
+    light_az_el_unpaired: [
+        "--light-az", "30", "--light-az", "60", "--light-el", "10", "--size", "16", "--out", "x.png",
+    ] => "--light-el", 2;
+    light_az_with_light_dir: [
+        "--light-dir", "0,0,1", "--light-az", "30", "--light-el", "10", "--size", "16", "--out", "x.png",
+    ] => "--light-dir", 2;
+    light_az_nan: ["--light-az", "nan", "--light-el", "10", "--size", "16", "--out", "x.png"] => "--light-az", 2;
+    light_el_inf: ["--light-az", "0", "--light-el", "-inf", "--size", "16", "--out", "x.png"] => "--light-el", 2;
+    size_zero: ["--size", "0", "--out", "x.png"] => "--size", 2;
+    size_over_the_limit: ["--size", "16385", "--out", "x.png"] => "--size", 2;
+    size_height_over_the_limit: ["--size", "16x16385", "--out", "x.png"] => "--size", 2;
+    size_zero_height: ["--size", "64x0", "--out", "x.png"] => "--size", 2;
+    size_malformed: ["--size", "64x48x2", "--out", "x.png"] => "--size", 2;
+    size_negative: ["--size", "-64", "--out", "x.png"] => "--size", 2;
+    ambient_two_numbers: ["--ambient", "1,1", "--size", "16", "--out", "x.png"] => "--ambient", 2;
+    ambient_nan: ["--ambient", "nan,nan,nan", "--size", "16", "--out", "x.png"] => "--ambient", 2;
+    background_inf: ["--background", "inf,0,0", "--size", "16", "--out", "x.png"] => "--background", 2;
+    ambient_color_negative: ["--ambient-color", "-1,0,0", "--size", "16", "--out", "x.png"] => "--ambient-color", 2;
+    diffuse_color_letters: ["--diffuse-color", "a,b,c", "--size", "16", "--out", "x.png"] => "--diffuse-color", 2;
+    specular_color_four_numbers: ["--specular-color", "1,1,1,1", "--size", "16", "--out", "x.png"] => "--specular-color", 2;
+    model_unknown: ["--model", "gouraud", "--size", "16", "--out", "x.png"] => "--model", 2;
+    pixel_unknown: ["--pixel", "ssaa", "--size", "16", "--out", "x.png"] => "--pixel", 2;
+    tolerance_zero: ["--tolerance", "0", "--size", "16", "--out", "x.png"] => "--tolerance", 2;
+    tolerance_nan: ["--tolerance", "nan", "--size", "16", "--out", "x.png"] => "--tolerance", 2;
+    repeat_zero: ["--repeat", "0", "--size", "16"] => "--repeat", 2;
+    repeat_not_a_count: ["--repeat", "2.5", "--size", "16"] => "--repeat", 2;
+    out_missing: ["--size", "16"] => "--out", 2;
+    out_unknown_extension: ["--size", "16", "--out", "x.jpg"] => "--out", 2;
+    out_without_extension: ["--size", "16", "--out", "sphere"] => "--out", 2;
+    out_unwritable: ["--size", "16", "--out", "/nonexistent/dir/x.png"] => "--out", 1;
+    unknown_flag: ["--kz", "1", "--out", "x.png"] => "--kz", 2;
+    missing_value: ["--out", "x.png", "--ka"] => "--ka", 2;
+}
+
+#[test]
+fn a_zero_direction_says_what_was_expected() {
+    let line = assert_bad(
+        &["--light-dir", "0,0,0", "--out", "x.png"],
+        "--light-dir",
+        2,
+    );
+    assert_eq!(
+        line,
+        "error: --light-dir: expected a non-zero direction X,Y,Z, got '0,0,0'"
+    );
+}
+
+#[test]
+fn an_unknown_extension_is_refused_before_rendering() {
+    let start = Instant::now();
+    let line = assert_bad(&["--size", "16384", "--out", "huge.jpg"], "--out", 2);
+    assert!(line.contains(".png"), "{line}");
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "it rendered first"
+    );
+}
+
+#[test]
+fn an_unwritable_path_is_refused_before_rendering() {
+    let start = Instant::now();
+    assert_bad(
+        &["--size", "16384", "--out", "/nonexistent/dir/huge.png"],
+        "--out",
+        1,
+    );
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "it rendered first"
+    );
+}
+
+#[test]
+fn a_directory_is_not_a_file() {
+    let dir = tempdir();
+    std::fs::create_dir(dir.path().join("d.png")).unwrap();
+    let r = run_in(dir.path(), &["render", "--size", "16", "--out", "d.png"]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    assert!(r.stderr.starts_with("error: --out: ") && !r.stderr.contains("panicked"));
+}
+
+#[test]
+fn an_existing_file_is_overwritten() {
+    let dir = tempdir();
+    std::fs::write(dir.path().join("x.pfm"), b"old").unwrap();
+    let bytes = pfm(dir.path(), &["--size", "8"]);
+    assert!(bytes.starts_with(b"PF\n8 8\n-1\n"));
+}
+
+#[test]
+fn negative_values_need_no_equals_sign() {
+    let dir = tempdir();
+    render_ok(
+        dir.path(),
+        &["--light-dir", "-1,-1,1", "--size", "8", "--out", "n.png"],
+    );
+    render_ok(
+        dir.path(),
+        &[
+            "--light-az",
+            "-30",
+            "--light-el",
+            "-10",
+            "--size",
+            "8",
+            "--out",
+            "m.png",
+        ],
+    );
+}
