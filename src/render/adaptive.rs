@@ -86,48 +86,54 @@ fn lobe_near(
     reach: f64,
     max_pixels: f64,
     pixel: f64,
-) -> Option<(f64, f64, f64)> {
+) -> Option<(f64, f64, f64, f64)> {
     let lobe = light.lobe?;
     // (A NaN or infinite width is never narrow.)
-    if lobe.sigma.partial_cmp(&(max_pixels * pixel)) != Some(std::cmp::Ordering::Less) {
+    if lobe.sigma_min.partial_cmp(&(max_pixels * pixel)) != Some(std::cmp::Ordering::Less) {
         return None;
     }
     let radius = lobe.cull_radius.unwrap_or(10.0 * lobe.sigma);
     let (px, py) = lobe.peak;
     let dist = ((x - px).powi(2) + (y - py).powi(2)).sqrt();
-    (dist <= radius + reach).then_some((px, py, lobe.sigma))
+    (dist <= radius + reach).then_some((px, py, lobe.sigma, lobe.sigma_min))
 }
 
 /// Whether the analytic tests alone send a pixel fully inside the disk to
-/// the hard-pixel rule: a terminator may cross it, or a narrow highlight is
-/// near. `(cx, cy)` is its centre, `far` the distance of its farthest corner
-/// from the origin (< 1).
+/// the hard-pixel rule: a terminator or a lobe's kink may cross it, or a
+/// narrow highlight is near. `(cx, cy, cz)` is the normal at its centre,
+/// `far2` the squared distance of its farthest corner from the origin (< 1).
+///
+/// A curve {g = 0} can cross the pixel only if |g(centre)| ≤ |∇g|·half_diag,
+/// with |∇(N·a)| ≤ |a_xy| + |a_z|·r/z over the pixel (r/z is largest at the
+/// farthest corner). The test is done in squares, without a square root.
+#[inline]
 pub(crate) fn needs_hard(
     frame: &Frame,
-    cx: f64,
-    cy: f64,
+    (cx, cy, cz): (f64, f64, f64),
     half_diag: f64,
-    far: f64,
-    pixel: f64,
+    far2: f64,
 ) -> bool {
-    let z_min = (1.0 - far * far).max(0.0).sqrt().max(1e-12);
-    let nc = DVec3::new(cx, cy, (1.0 - cx * cx - cy * cy).max(0.0).sqrt());
+    let hd = half_diag * 1.0001;
+    let r_over_z_sq = far2 / (1.0 - far2).max(1e-300);
+    let may_cross = |g: f64, flat: f64, steep: f64| {
+        // |g| ≤ (flat + steep·r/z)·hd, rounding in cz allowed for.
+        let slack = g.abs() - flat * hd - 1e-6;
+        slack <= 0.0 || slack * slack <= (steep * hd) * (steep * hd) * r_over_z_sq
+    };
     frame
         .lights
         .iter()
         .filter(|l| l.diffuse || l.specular)
         .any(|l| {
-            // |∇(N·a)| in the image plane ≤ |a_xy| + |a_z|·r/z over the pixel.
             let a = l.plane_a;
-            let grad = (a.x * a.x + a.y * a.y).sqrt() + a.z.abs() * far / z_min;
-            let g = nc.dot(a) - l.plane_b;
-            g.abs() <= grad * half_diag * 1.0001 + 1e-9
-                || (l.specular
-                    && lobe_near(l, cx, cy, half_diag, NARROW_LOBE_PIXELS, pixel).is_some())
+            let g = cx * a.x + cy * a.y + cz * a.z - l.plane_b;
+            may_cross(g, l.plane_axy, a.z.abs())
+                || (l.narrow
+                    && lobe_near(l, cx, cy, half_diag, NARROW_LOBE_PIXELS, 2.0 * half_diag)
+                        .is_some())
                 || l.kink.is_some_and(|k| {
-                    // The lobe's own kink, where its cosine changes sign, for small n:
-                    // |∇(R·V)| ≤ 4(1 + r/z), |∇(N·H)| ≤ 1 + r/z.
-                    k.value(l, nc).abs() <= 4.0 * (1.0 + far / z_min) * half_diag * 1.0001 + 1e-9
+                    // |∇(R·V)| ≤ 4(1 + r/z) and |∇(N·H)| ≤ 1 + r/z.
+                    may_cross(k.value(l, DVec3::new(cx, cy, cz)), 4.0, 4.0)
                 })
         })
 }
@@ -203,6 +209,29 @@ pub(crate) struct Breaks {
     xs: Vec<f64>,
 }
 
+/// Breakpoints graded geometrically toward a singular point `s` that lies
+/// outside [lo, hi] but closer to it than its length: pieces at distance d,
+/// 2d, 4d, … from s, so each piece is at least its own length away from the
+/// singularity and Gauss–Legendre converges fast on every one.
+fn grade_toward(s: f64, lo: f64, hi: f64, out: &mut Vec<f64>) {
+    let len = hi - lo;
+    let (d, dir) = if s >= hi {
+        (s - hi, -1.0)
+    } else if s <= lo {
+        (lo - s, 1.0)
+    } else {
+        return;
+    };
+    if d >= len || d <= len * 1e-9 {
+        return;
+    }
+    let mut step = 2.0 * d;
+    while step < d + len {
+        out.push(s + dir * step);
+        step *= 2.0;
+    }
+}
+
 /// Sorts, clips to [lo, hi] (always including both ends) and dedups.
 fn finish(v: &mut Vec<f64>, lo: f64, hi: f64) {
     v.retain(|t| t.is_finite() && *t > lo && *t < hi);
@@ -263,9 +292,19 @@ pub(crate) fn hard_pixel_nodes(
             None => {}
         }
     }
-    for (_, py, s) in lobes() {
-        ys.extend(LOBE_STEPS.iter().map(|k| py + k * s));
+    for (_, py, s, s_min) in lobes() {
+        ys.extend(LOBE_STEPS.iter().flat_map(|k| [py + k * s, py + k * s_min]));
     }
+    // Grade toward the rim's √ singularities just outside the pixel.
+    for x in [x0, x1] {
+        if x.abs() < 1.0 {
+            let yc = (1.0 - x * x).sqrt();
+            grade_toward(-yc, y0, y1, ys);
+            grade_toward(yc, y0, y1, ys);
+        }
+    }
+    grade_toward(-1.0, y0, y1, ys);
+    grade_toward(1.0, y0, y1, ys);
     finish(ys, y0, y1);
 
     // 2. Rows: Gauss–Legendre in each y piece.
@@ -298,7 +337,7 @@ pub(crate) fn hard_pixel_nodes(
                     None => {}
                 }
             }
-            for (px, py, s) in lobes() {
+            for (px, py, s, s_min) in lobes() {
                 // The row's closest approach to the peak normal H = (px, py, pz):
                 // N·H is largest along the row where x/z = px/pz.
                 let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
@@ -307,9 +346,10 @@ pub(crate) fn hard_pixel_nodes(
                 } else {
                     px
                 };
-                xs.extend(LOBE_STEPS.iter().map(|k| xm + k * s));
-                xs.extend(LOBE_STEPS.iter().map(|k| px + k * s));
+                xs.extend(LOBE_STEPS.iter().flat_map(|k| [xm + k * s, xm + k * s_min]));
             }
+            grade_toward(-chord, lo, hi, xs);
+            grade_toward(chord, lo, hi, xs);
             finish(xs, lo, hi);
             for xi in 0..xs.len() - 1 {
                 let (xa, xb) = (xs[xi], xs[xi + 1]);

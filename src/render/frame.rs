@@ -1,6 +1,7 @@
 //! Per-frame constants: everything that does not change from pixel to pixel
 //! is worked out once here, in f64 where it matters, then rounded.
 
+use super::adaptive::NARROW_LOBE_PIXELS;
 use super::{RenderSettings, Scene};
 use crate::shade::{HalfVector, Light, Model};
 use glam::{DVec3, Vec3};
@@ -20,6 +21,11 @@ pub(crate) struct FrameLight {
     /// The terminator as a plane: on the unit sphere, N·L > 0 ⟺ N·a > b.
     pub plane_a: DVec3,
     pub plane_b: f64,
+    /// |(a_x, a_y)|, hoisted for the per-pixel guard.
+    pub plane_axy: f64,
+    /// Whether the highlight is narrower than a few pixels, so that pixels
+    /// near it must be integrated by the hard-pixel rule.
+    pub narrow: bool,
     /// Where the highlight sits and how far it reaches, if that is known.
     pub lobe: Option<Lobe>,
     /// For small exponents, where the lobe's cosine changes sign: a kink the
@@ -84,6 +90,9 @@ pub(crate) struct Lobe {
     pub cull_radius: Option<f64>,
     /// The lobe's width scale in the image plane (an upper bound).
     pub sigma: f64,
+    /// Its width across the radial direction, where the projection
+    /// compresses it by the peak normal's z: σ·H_z.
+    pub sigma_min: f64,
 }
 
 /// Everything a render needs that is constant over the frame.
@@ -168,7 +177,11 @@ impl Frame {
                 }
                 (_, model) => Some(Kink::Numeric(model)),
             };
+            let pixel = 2.2 / settings.width.min(settings.height) as f64;
+            let narrow = lobe.is_some_and(|l| l.sigma_min < NARROW_LOBE_PIXELS * pixel);
             self.lights.push(FrameLight {
+                plane_axy: plane_a.x.hypot(plane_a.y),
+                narrow,
                 kink,
                 kind,
                 kd,
@@ -239,9 +252,11 @@ fn lobe_bounds(model: Model, n: f64, c2: f64, cull: f64, h: DVec3, kind: &FrameL
     } else {
         f64::INFINITY
     };
+    let sigma_min = sigma * h.z.clamp(1e-3, 1.0);
     Lobe {
         peak,
         cull_radius,
         sigma,
+        sigma_min,
     }
 }

@@ -48,14 +48,18 @@ impl Batch {
     /// y, and computes the normal (and inside mask) of each.
     pub fn set_row(&mut self, x0: f64, dx: f64, count: usize, y: f64) {
         self.clear();
+        for v in [&mut self.nx, &mut self.ny, &mut self.nz, &mut self.inside] {
+            v.resize(count, 0.0);
+        }
         let yf = y as f32;
-        for k in 0..count {
-            let x = (x0 + dx * k as f64) as f32;
+        for (k, x) in self.nx.iter_mut().enumerate() {
+            *x = (x0 + dx * k as f64) as f32;
+        }
+        self.ny.fill(yf);
+        for ((x, z), m) in self.nx.iter().zip(&mut self.nz).zip(&mut self.inside) {
             let r2 = x * x + yf * yf;
-            self.nx.push(x);
-            self.ny.push(yf);
-            self.nz.push((1.0 - r2).max(0.0).sqrt());
-            self.inside.push(if r2 <= 1.0 { 1.0 } else { 0.0 });
+            *z = (1.0 - r2).max(0.0).sqrt();
+            *m = if r2 <= 1.0 { 1.0 } else { 0.0 };
         }
     }
 

@@ -44,6 +44,13 @@ struct Scratch {
     batch: Batch,
     /// Centre samples of the band and its halo, per channel, row-major.
     grid: [Vec<f32>; 3],
+    /// The normal's z at each centre of `grid`.
+    grid_nz: Vec<f32>,
+    /// The x of every column edge, 0 ..= W.
+    x_edges: Vec<f64>,
+    /// One band row of smooth-rule values and error estimates.
+    smooth_v: Vec<[f32; 3]>,
+    smooth_err: Vec<f32>,
     /// Per centre: bit 0 inside the disk, bit 1 + k the side of light k's
     /// terminator, bit 16 + k the sign of its lobe's cosine (small n only).
     code: Vec<u32>,
@@ -190,6 +197,10 @@ fn aa_band(
     let Scratch {
         batch,
         grid,
+        grid_nz,
+        x_edges,
+        smooth_v,
+        smooth_err,
         code,
         row_ok,
         hard,
@@ -201,7 +212,12 @@ fn aa_band(
     for g in grid.iter_mut() {
         g.resize(rows * w, 0.0);
     }
+    grid_nz.resize(rows * w, 0.0);
     code.resize(rows * w, 0);
+    x_edges.clear();
+    x_edges.extend((0..=w).map(|i| x_edge(i as f64, w)));
+    smooth_v.resize(w, [0.0; 3]);
+    smooth_err.resize(w, f32::INFINITY);
     row_ok.clear();
     let mut samples = 0u64;
 
@@ -219,13 +235,14 @@ fn aa_band(
         grid[0][span.clone()].copy_from_slice(&batch.r);
         grid[1][span.clone()].copy_from_slice(&batch.g);
         grid[2][span.clone()].copy_from_slice(&batch.b);
+        grid_nz[span.clone()].copy_from_slice(&batch.nz);
         for (k, c) in code[span].iter_mut().enumerate() {
             let n = glam::Vec3::new(batch.nx[k], batch.ny[k], batch.nz[k]);
             let mut bits = u32::from(batch.inside[k] > 0.0);
             // Lights past the 15th share no bits; for them the analytic
             // guard and the error estimate still send crossed pixels on.
             for (li, l) in frame.lights.iter().enumerate().take(15) {
-                let g = f64::from(n.dot(l.plane_a.as_vec3())) - l.plane_b;
+                let g = n.dot(l.plane_a.as_vec3()) - l.plane_b as f32;
                 bits |= u32::from(g > 0.0) << (li + 1);
                 if let Some(kink) = l.kink {
                     bits |= u32::from(kink.value(l, n.as_dvec3()) > 0.0) << (li + 16);
@@ -244,15 +261,18 @@ fn aa_band(
         y_edge(0.0, h) - y_edge(1.0, h),
     );
     let half_diag = 0.5 * (pw * pw + ph * ph).sqrt();
-    let pixel = pw.max(ph);
     for jr in 0..j1 - j0 {
         let j = j0 + jr;
         let rr = jr + HALO;
         let (yb, yt) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
+        let rows_ok = row_ok[rr - HALO] && row_ok[rr + HALO];
+        if rows_ok {
+            smooth_row(grid, w, rr, smooth_v, smooth_err);
+        }
+        let (ny, fy) = (0f64.clamp(yb, yt), yb.abs().max(yt.abs()));
         for i in 0..w {
-            let (xl, xr) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
-            let (nx, ny) = (0f64.clamp(xl, xr), 0f64.clamp(yb, yt));
-            let (fx, fy) = (xl.abs().max(xr.abs()), yb.abs().max(yt.abs()));
+            let (xl, xr) = (x_edges[i], x_edges[i + 1]);
+            let (nx, fx) = (0f64.clamp(xl, xr), xl.abs().max(xr.abs()));
             let (near2, far2) = (nx * nx + ny * ny, fx * fx + fy * fy);
             let px = &mut out[jr * w + i];
             if near2 >= 1.0 {
@@ -261,21 +281,23 @@ fn aa_band(
             }
             // Cheapest tests first; the analytic guard last.
             let smooth = far2 < 1.0
+                && rows_ok
                 && i >= HALO
                 && i + HALO < w
-                && row_ok[rr - HALO]
-                && row_ok[rr + HALO]
-                && uniform_stencil(code, w, rr, i);
-            let value = smooth
-                .then(|| smooth_pixel(grid, w, rr, i))
-                .filter(|(_, err)| *err <= tol)
-                .filter(|_| {
-                    let (cx, cy) = (0.5 * (xl + xr), 0.5 * (yb + yt));
-                    !needs_hard(frame, cx, cy, half_diag, far2.sqrt(), pixel)
-                });
-            match value {
-                Some((v, _)) => *px = v,
-                None => hard.push((i, jr)),
+                && smooth_err[i] <= tol
+                && uniform_stencil(code, w, rr, i)
+                && {
+                    let centre = (
+                        0.5 * (xl + xr),
+                        0.5 * (yb + yt),
+                        f64::from(grid_nz[rr * w + i]),
+                    );
+                    !needs_hard(frame, centre, half_diag, far2)
+                };
+            if smooth {
+                *px = smooth_v[i];
+            } else {
+                hard.push((i, jr));
             }
         }
     }
@@ -353,28 +375,43 @@ fn uniform_stencil(code: &[u32], w: usize, rr: usize, i: usize) -> bool {
     .all(|&(dr, di)| at(dr, di) == c)
 }
 
-/// The smooth-pixel rule (see `adaptive`): the box average from centre
-/// samples to O(h⁶), and the size of its h⁴ term as the error estimate.
-#[inline]
-fn smooth_pixel(grid: &[Vec<f32>; 3], w: usize, rr: usize, i: usize) -> ([f32; 3], f32) {
-    let mut v = [0.0f32; 3];
-    let mut err = 0.0f32;
-    for (c, g) in grid.iter().enumerate() {
-        let row = |dr: usize| &g[(rr + dr - 2) * w + i - 2..(rr + dr - 2) * w + i + 3];
-        let (u2, u1, m, d1, d2) = (row(0), row(1), row(2), row(3), row(4));
-        let f = m[2];
-        let d2x = m[1] - 2.0 * f + m[3];
-        let d2y = u1[2] - 2.0 * f + d1[2];
-        let d4x = m[0] - 4.0 * m[1] + 6.0 * f - 4.0 * m[3] + m[4];
-        let d4y = u2[2] - 4.0 * u1[2] + 6.0 * f - 4.0 * d1[2] + d2[2];
-        let up = u1[1] - 2.0 * u1[2] + u1[3];
-        let down = d1[1] - 2.0 * d1[2] + d1[3];
-        let mixed = up - 2.0 * d2x + down;
-        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
-        // The average of a non-negative function is non-negative; the
-        // difference terms can undershoot by rounding next to a dark region.
-        v[c] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
-        err = err.max(h4.abs());
+/// The smooth-pixel rule (see `adaptive`) for every pixel of band row `rr`
+/// with a full stencil: the box average from centre samples to O(h⁶), and
+/// the size of its h⁴ term as the error estimate. One pass per channel over
+/// whole rows, so it vectorises.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn smooth_row(grid: &[Vec<f32>; 3], w: usize, rr: usize, value: &mut [[f32; 3]], err: &mut [f32]) {
+    err.fill(0.0);
+    if w < 2 * HALO + 1 {
+        err.fill(f32::INFINITY);
+        return;
     }
-    (v, err)
+    let n = w - 2 * HALO;
+    for (c, g) in grid.iter().enumerate() {
+        let row =
+            |dr: usize, di: usize| &g[(rr + dr - HALO) * w + di..(rr + dr - HALO) * w + di + n];
+        let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
+        let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
+        let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
+        let (value, err) = (&mut value[HALO..HALO + n], &mut err[HALO..HALO + n]);
+        for k in 0..n {
+            let f = m[k];
+            let d2x = l1[k] - 2.0 * f + r1[k];
+            let d2y = u1[k] - 2.0 * f + d1[k];
+            let d4x = l2[k] - 4.0 * l1[k] + 6.0 * f - 4.0 * r1[k] + r2[k];
+            let d4y = u2[k] - 4.0 * u1[k] + 6.0 * f - 4.0 * d1[k] + d2[k];
+            let up = ul[k] - 2.0 * u1[k] + ur[k];
+            let down = dl[k] - 2.0 * d1[k] + dr[k];
+            let mixed = up - 2.0 * d2x + down;
+            let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
+            // The average of a non-negative function is non-negative; the
+            // difference terms can undershoot by rounding next to a dark region.
+            value[k][c] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+            err[k] = err[k].max(h4.abs());
+        }
+    }
 }
