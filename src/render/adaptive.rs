@@ -209,26 +209,56 @@ pub(crate) struct Breaks {
     xs: Vec<f64>,
 }
 
-/// Breakpoints graded geometrically toward a singular point `s` that lies
-/// outside [lo, hi] but closer to it than its length: pieces at distance d,
-/// 2d, 4d, … from s, so each piece is at least its own length away from the
-/// singularity and Gauss–Legendre converges fast on every one.
-fn grade_toward(s: f64, lo: f64, hi: f64, out: &mut Vec<f64>) {
-    let len = hi - lo;
-    let (d, dir) = if s >= hi {
-        (s - hi, -1.0)
-    } else if s <= lo {
-        (lo - s, 1.0)
-    } else {
-        return;
-    };
-    if d >= len || d <= len * 1e-9 {
-        return;
+/// How the Gauss–Legendre nodes of one smooth piece [a, b] are placed.
+#[derive(Debug, Clone, Copy)]
+enum PieceMap {
+    /// x = a + (b − a)·s(t) with s(t) = 3t² − 2t³: absorbs √ behaviour
+    /// at either end.
+    Smoothstep,
+    /// x = s ∓ u², u linear: removes a √ singularity at s, which lies at
+    /// one end or just beyond it (nearer than the piece is long, where the
+    /// polynomial rule alone would converge slowly).
+    SqrtAt(f64),
+}
+
+impl PieceMap {
+    /// The map for [a, b] given the singular points `sings` (NaN = none).
+    fn choose(a: f64, b: f64, sings: &[f64]) -> Self {
+        let len = b - a;
+        let right = sings
+            .iter()
+            .filter(|&&s| s >= b)
+            .fold(f64::INFINITY, |m, &s| m.min(s - b));
+        let left = sings
+            .iter()
+            .filter(|&&s| s <= a)
+            .fold(f64::INFINITY, |m, &s| m.min(a - s));
+        match (right < len, left < len) {
+            (true, false) => Self::SqrtAt(b + right),
+            (false, true) => Self::SqrtAt(a - left),
+            _ => Self::Smoothstep,
+        }
     }
-    let mut step = 2.0 * d;
-    while step < d + len {
-        out.push(s + dir * step);
-        step *= 2.0;
+
+    /// The node for t ∈ [0, 1] and the Jacobian dx/dt.
+    #[inline]
+    fn node(self, a: f64, b: f64, t: f64) -> (f64, f64) {
+        match self {
+            Self::Smoothstep => {
+                let (s, ds) = smoothstep(t);
+                (a + (b - a) * s, (b - a) * ds)
+            }
+            Self::SqrtAt(s) if s >= b => {
+                let (u0, u1) = ((s - b).sqrt(), (s - a).sqrt());
+                let u = u0 + (u1 - u0) * t;
+                (s - u * u, 2.0 * u * (u1 - u0))
+            }
+            Self::SqrtAt(s) => {
+                let (u0, u1) = ((a - s).sqrt(), (b - s).sqrt());
+                let u = u0 + (u1 - u0) * t;
+                (s + u * u, 2.0 * u * (u1 - u0))
+            }
+        }
     }
 }
 
@@ -295,25 +325,24 @@ pub(crate) fn hard_pixel_nodes(
     for (_, py, s, s_min) in lobes() {
         ys.extend(LOBE_STEPS.iter().flat_map(|k| [py + k * s, py + k * s_min]));
     }
-    // Grade toward the rim's √ singularities just outside the pixel.
-    for x in [x0, x1] {
+    finish(ys, y0, y1);
+    // The √-type singularities of the row integrals: the disk's top and
+    // bottom, and where the rim crosses the pixel's vertical sides.
+    let mut y_sings = [-1.0, 1.0, f64::NAN, f64::NAN, f64::NAN, f64::NAN];
+    for (k, x) in [x0, x1].into_iter().enumerate() {
         if x.abs() < 1.0 {
             let yc = (1.0 - x * x).sqrt();
-            grade_toward(-yc, y0, y1, ys);
-            grade_toward(yc, y0, y1, ys);
+            (y_sings[2 + 2 * k], y_sings[3 + 2 * k]) = (-yc, yc);
         }
     }
-    grade_toward(-1.0, y0, y1, ys);
-    grade_toward(1.0, y0, y1, ys);
-    finish(ys, y0, y1);
 
     // 2. Rows: Gauss–Legendre in each y piece.
     for yi in 0..ys.len() - 1 {
         let (ya, yb) = (ys[yi], ys[yi + 1]);
+        let ymap = PieceMap::choose(ya, yb, &y_sings);
         for (&t, &wt) in GL_T.iter().zip(&GL_W) {
-            let (s, ds) = smoothstep(t);
-            let y = ya + (yb - ya) * s;
-            let wy = wt * (yb - ya) * ds;
+            let (y, dy) = ymap.node(ya, yb, t);
+            let wy = wt * dy;
             let a2 = 1.0 - y * y;
             if a2 <= 0.0 {
                 continue;
@@ -348,15 +377,13 @@ pub(crate) fn hard_pixel_nodes(
                 };
                 xs.extend(LOBE_STEPS.iter().flat_map(|k| [xm + k * s, xm + k * s_min]));
             }
-            grade_toward(-chord, lo, hi, xs);
-            grade_toward(chord, lo, hi, xs);
             finish(xs, lo, hi);
             for xi in 0..xs.len() - 1 {
                 let (xa, xb) = (xs[xi], xs[xi + 1]);
+                let xmap = PieceMap::choose(xa, xb, &[-chord, chord]);
                 for (&u, &wu) in GL_T.iter().zip(&GL_W) {
-                    let (s, ds) = smoothstep(u);
-                    let x = xa + (xb - xa) * s;
-                    let wx = wu * (xb - xa) * ds;
+                    let (x, dx) = xmap.node(xa, xb, u);
+                    let wx = wu * dx;
                     let z = (a2 - x * x).max(0.0).sqrt();
                     emit(x, y, z, wy * wx / area);
                 }
