@@ -1,6 +1,8 @@
 //! The renderer: owns its scratch buffers, renders into a film it is given.
 
-use super::adaptive::{Breaks, hard_pixel_nodes, needs_hard};
+use super::adaptive::{
+    Breaks, CROSSED, OUTSIDE, UNCROSSED, classify_row, hard_pixel_nodes, uncrossed_pixel_nodes,
+};
 use super::frame::{Frame, FrameLight};
 use super::kernel::{Batch, shade};
 use super::view::{x_edge, y_edge};
@@ -48,15 +50,17 @@ struct Scratch {
     grid_nz: Vec<f32>,
     /// The x of every column edge, 0 ..= W.
     x_edges: Vec<f64>,
+    /// One band row's pixel classes (see `adaptive::classify_row`).
+    class: Vec<u8>,
     /// One band row of smooth-rule values and error estimates.
     smooth_v: Vec<[f32; 3]>,
     smooth_err: Vec<f32>,
-    /// Per centre: bit 0 inside the disk, bit 1 + k the side of light k's
-    /// terminator, bit 16 + k the sign of its lobe's cosine (small n only).
+    /// Per centre of `grid`: its region code (see `region_codes`).
     code: Vec<u32>,
     row_ok: Vec<bool>,
-    /// Hard pixels of the band: (column, row within the band).
-    hard: Vec<(usize, usize)>,
+    /// Hard pixels of the band: (column, row within the band, whether a
+    /// curve may cross it).
+    hard: Vec<(usize, usize, bool)>,
     /// Per hard pixel: Σ w·Lo (r, g, b) and Σ w (covered fraction).
     acc: Vec<[f64; 4]>,
     /// Per queued node: its hard pixel and weight.
@@ -199,6 +203,7 @@ fn aa_band(
         grid,
         grid_nz,
         x_edges,
+        class,
         smooth_v,
         smooth_err,
         code,
@@ -216,6 +221,7 @@ fn aa_band(
     code.resize(rows * w, 0);
     x_edges.clear();
     x_edges.extend((0..=w).map(|i| x_edge(i as f64, w)));
+    class.resize(w, OUTSIDE);
     smooth_v.resize(w, [0.0; 3]);
     smooth_err.resize(w, f32::INFINITY);
     row_ok.clear();
@@ -236,20 +242,7 @@ fn aa_band(
         grid[1][span.clone()].copy_from_slice(&batch.g);
         grid[2][span.clone()].copy_from_slice(&batch.b);
         grid_nz[span.clone()].copy_from_slice(&batch.nz);
-        for (k, c) in code[span].iter_mut().enumerate() {
-            let n = glam::Vec3::new(batch.nx[k], batch.ny[k], batch.nz[k]);
-            let mut bits = u32::from(batch.inside[k] > 0.0);
-            // Lights past the 15th share no bits; for them the analytic
-            // guard and the error estimate still send crossed pixels on.
-            for (li, l) in frame.lights.iter().enumerate().take(15) {
-                let g = n.dot(l.plane_a.as_vec3()) - l.plane_b as f32;
-                bits |= u32::from(g > 0.0) << (li + 1);
-                if let Some(kink) = l.kink {
-                    bits |= u32::from(kink.value(l, n.as_dvec3()) > 0.0) << (li + 16);
-                }
-            }
-            *c = bits;
-        }
+        region_codes(frame, batch, &mut code[span]);
     }
 
     // 2. Classify every pixel; finish the smooth ones.
@@ -269,35 +262,31 @@ fn aa_band(
         if rows_ok {
             smooth_row(grid, w, rr, smooth_v, smooth_err);
         }
-        let (ny, fy) = (0f64.clamp(yb, yt), yb.abs().max(yt.abs()));
-        for i in 0..w {
-            let (xl, xr) = (x_edges[i], x_edges[i + 1]);
-            let (nx, fx) = (0f64.clamp(xl, xr), xl.abs().max(xr.abs()));
-            let (near2, far2) = (nx * nx + ny * ny, fx * fx + fy * fy);
-            let px = &mut out[jr * w + i];
-            if near2 >= 1.0 {
-                *px = bg;
-                continue;
-            }
-            // Cheapest tests first; the analytic guard last.
-            let smooth = far2 < 1.0
+        classify_row(
+            frame,
+            x_edges,
+            (yb, yt),
+            &grid_nz[rr * w..(rr + 1) * w],
+            half_diag,
+            class,
+        );
+        for (i, &c) in class.iter().enumerate() {
+            // An uncrossed pixel is finished by the rule from centre samples
+            // when its stencil is clean and its error estimate small; else a
+            // tensor rule does it. A crossed pixel gets the hard-pixel rule.
+            let smooth = c == UNCROSSED
                 && rows_ok
                 && i >= HALO
                 && i + HALO < w
                 && smooth_err[i] <= tol
-                && uniform_stencil(code, w, rr, i)
-                && {
-                    let centre = (
-                        0.5 * (xl + xr),
-                        0.5 * (yb + yt),
-                        f64::from(grid_nz[rr * w + i]),
-                    );
-                    !needs_hard(frame, centre, half_diag, far2)
-                };
-            if smooth {
+                && uniform_stencil(code, w, rr, i);
+            let px = &mut out[jr * w + i];
+            if c == OUTSIDE {
+                *px = bg;
+            } else if smooth {
                 *px = smooth_v[i];
             } else {
-                hard.push((i, jr));
+                hard.push((i, jr, c == CROSSED));
             }
         }
     }
@@ -325,7 +314,7 @@ fn aa_band(
             weight.clear();
             n
         };
-    for (p, &(i, jr)) in hard.iter().enumerate() {
+    for (p, &(i, jr, crossed)) in hard.iter().enumerate() {
         let j = j0 + jr;
         let square = (
             x_edge(i as f64, w),
@@ -333,21 +322,63 @@ fn aa_band(
             y_edge(j as f64 + 1.0, h),
             y_edge(j as f64, h),
         );
-        hard_pixel_nodes(frame, square, breaks, |x, y, z, wt| {
+        let emit = |x, y, z, wt| {
             batch.push_normal(x, y, z);
             owner.push(p);
             weight.push(wt);
-        });
+        };
+        if crossed {
+            hard_pixel_nodes(frame, square, breaks, emit);
+        } else {
+            uncrossed_pixel_nodes(frame, square, emit);
+        }
         if batch.len() >= FLUSH {
             samples += flush(batch, owner, weight, acc);
         }
     }
     samples += flush(batch, owner, weight, acc);
-    for (&(i, jr), a) in hard.iter().zip(acc.iter()) {
+    for (&(i, jr, _), a) in hard.iter().zip(acc.iter()) {
         let outside = (1.0 - a[3]).max(0.0);
         out[jr * w + i] = std::array::from_fn(|c| (a[c] + outside * f64::from(bg[c])) as f32);
     }
     (samples, hard.len() as u64)
+}
+
+/// The region code of every point of the batch: bit 0 inside the disk,
+/// bit 1 + k the side of light k's terminator, bit 16 + k the sign of its
+/// lobe's cosine (small n only). Lights past the 15th share no bits; for
+/// them the analytic guard and the error estimate still send crossed pixels
+/// to the hard-pixel rule. Light-major loops, so they vectorise.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn region_codes(frame: &Frame, batch: &Batch, code: &mut [u32]) {
+    let n = code.len();
+    let (nx, ny, nz, inside) = (
+        &batch.nx[..n],
+        &batch.ny[..n],
+        &batch.nz[..n],
+        &batch.inside[..n],
+    );
+    for (c, &m) in code.iter_mut().zip(inside) {
+        *c = u32::from(m > 0.0);
+    }
+    for (li, l) in frame.lights.iter().enumerate().take(15) {
+        let a = l.plane_a.as_vec3();
+        let b = l.plane_b as f32;
+        for k in 0..n {
+            let g = nx[k] * a.x + ny[k] * a.y + nz[k] * a.z - b;
+            code[k] |= u32::from(g > 0.0) << (li + 1);
+        }
+        if let Some(kink) = l.kink {
+            for k in 0..n {
+                let nn = glam::DVec3::new(f64::from(nx[k]), f64::from(ny[k]), f64::from(nz[k]));
+                code[k] |= u32::from(kink.value(l, nn) > 0.0) << (li + 16);
+            }
+        }
+    }
 }
 
 /// Whether every centre the smooth rule reads lies in the same region
