@@ -1,10 +1,12 @@
 //! The first window, driven the way a screen reader or a student drives it:
 //! widgets found by role and name, values set through AccessKit, the pointer
 //! dragged across the sphere. Every check compares the pixels the view last
-//! uploaded with a render of the expected scene made here, independently.
+//! uploaded with a render of the expected scene made here, independently,
+//! at the size the lab rendered at: the picture's size on screen in physical
+//! pixels.
 
 use egui::accesskit::Role;
-use egui::{Pos2, Rect, pos2};
+use egui::{Pos2, Rect, Vec2, pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use glam::Vec3;
@@ -12,12 +14,18 @@ use shadelab::app::SphereLab;
 use shadelab::gui::{SPHERE_IMAGE_LABEL, SphereView};
 use shadelab::{Light, Model, RenderSettings, Scene, render};
 
-/// The size the lab renders at (the app's default).
-const SIDE: usize = 384;
+/// The window's size in points, as the app opens it.
+const WINDOW: Vec2 = vec2(1000.0, 700.0);
 
 fn harness() -> Harness<'static, SphereView> {
+    harness_at(WINDOW, 1.0)
+}
+
+/// A window of `size` points at `ppp` physical pixels per point.
+fn harness_at(size: Vec2, ppp: f32) -> Harness<'static, SphereView> {
     Harness::builder()
-        .with_size([1000.0, 700.0])
+        .with_size(size)
+        .with_pixels_per_point(ppp)
         .build_ui_state(
             |ui, view: &mut SphereView| view.show(ui),
             SphereView::new(SphereLab::new()),
@@ -25,7 +33,7 @@ fn harness() -> Harness<'static, SphereView> {
 }
 
 /// Asserts that the view shows, and has uploaded, exactly the sRGB pixels of
-/// `scene` rendered at SIDE², aa.
+/// `scene` rendered aa at the size the lab last rendered at.
 #[track_caller]
 fn assert_shows(harness: &Harness<'_, SphereView>, scene: &Scene) {
     let view = harness.state();
@@ -35,8 +43,8 @@ fn assert_shows(harness: &Harness<'_, SphereView>, scene: &Scene) {
         "the texture holds the lab's latest render"
     );
     let (w, h, shown) = view.shown_rgba().expect("an image was uploaded");
-    assert_eq!((w, h), (SIDE, SIDE));
-    let expected = render(scene, &RenderSettings::new(SIDE, SIDE)).to_srgb8_rgba();
+    assert_eq!((w, h), view.lab().image_size());
+    let expected = render(scene, &RenderSettings::new(w, h)).to_srgb8_rgba();
     let differing = shown
         .chunks_exact(4)
         .zip(expected.chunks_exact(4))
@@ -232,36 +240,100 @@ fn an_idle_window_neither_renders_nor_uploads() {
     assert_eq!(harness.state().lab().revision(), revision, "no re-render");
 }
 
-#[test]
-fn the_painted_window_shows_the_picture() {
-    let mut harness = harness();
-    let rect = picture_rect(&harness);
-    let painted = harness.render().expect("wgpu renders the window");
-    let film = render(&Scene::default(), &RenderSettings::new(SIDE, SIDE));
-    let film_rgba = film.to_srgb8_rgba();
-    let ppp = harness.ctx.pixels_per_point();
-    // Sample the picture on a grid inside the sphere, where the image is
-    // smooth; the texture is scaled with linear filtering, so allow a few
-    // 8-bit steps.
-    let mut worst = 0u8;
-    for (x, y) in [
-        (0.0, 0.0),
-        (-0.5, 0.5),
-        (0.5, -0.5),
-        (-0.6, -0.2),
-        (0.3, 0.6),
-    ] {
-        let p = screen_point(rect, x, y);
-        let painted_px = painted.get_pixel((p.x * ppp) as u32, (p.y * ppp) as u32).0;
-        let col = (((x + 1.1) / 2.2) * SIDE as f64) as usize;
-        let row = (((1.1 - y) / 2.2) * SIDE as f64) as usize;
-        let k = 4 * (row * SIDE + col);
-        for c in 0..3 {
-            worst = worst.max(painted_px[c].abs_diff(film_rgba[k + c]));
-        }
-    }
-    assert!(
-        worst <= 4,
-        "painted pixels differ from the film by {worst} steps"
+/// Asserts that the picture is drawn at exactly the size of the image the lab
+/// rendered, in physical pixels, and answers that side.
+#[track_caller]
+fn assert_one_texel_per_pixel(harness: &Harness<'_, SphereView>) -> usize {
+    let (w, h) = harness.state().lab().image_size();
+    assert_eq!(w, h, "the picture is square");
+    let (shown_w, shown_h, _) = harness.state().shown_rgba().expect("an image was uploaded");
+    assert_eq!(
+        (shown_w, shown_h),
+        (w, h),
+        "the texture is the latest render"
     );
+    let rect = picture_rect(harness);
+    let ppp = harness.ctx.pixels_per_point();
+    // The widget's rect is rounded to 1/32 point for layout.
+    for (what, points) in [("width", rect.width()), ("height", rect.height())] {
+        let pixels = points * ppp;
+        assert!(
+            (pixels - w as f32).abs() < 0.1,
+            "shown {what} {pixels} px, rendered {w} px (ppp {ppp})"
+        );
+    }
+    w
+}
+
+#[test]
+fn the_picture_is_rendered_at_its_size_on_screen() {
+    for ppp in [1.0, 1.5, 2.0] {
+        let mut harness = harness_at(WINDOW, ppp);
+        let side = assert_one_texel_per_pixel(&harness);
+        // The window is wider than tall: the picture fills the height but
+        // for the panel's margins, and is centred in it.
+        let rect = picture_rect(&harness);
+        assert!(
+            rect.top() > 0.0 && rect.top() < 32.0,
+            "top {} at ppp {ppp}",
+            rect.top()
+        );
+        assert!(
+            (rect.top() - (WINDOW.y - rect.bottom())).abs() <= 1.0,
+            "centred: {rect:?} at ppp {ppp}"
+        );
+        assert_shows(&harness, &Scene::default());
+
+        // 100 points less height: the picture loses exactly 100 points of
+        // side, in physical pixels, and is rendered again at that size.
+        let revision = harness.state().lab().revision();
+        harness.set_size(WINDOW - Vec2::splat(100.0));
+        harness.run();
+        let smaller = assert_one_texel_per_pixel(&harness);
+        assert_eq!(
+            smaller,
+            side - (100.0 * ppp) as usize,
+            "resized at ppp {ppp}"
+        );
+        assert!(harness.state().lab().revision() > revision, "re-rendered");
+        assert_shows(&harness, &Scene::default());
+    }
+}
+
+#[test]
+fn the_painted_window_shows_the_picture_pixel_for_pixel() {
+    for ppp in [1.0, 1.5] {
+        let mut harness = harness_at(WINDOW, ppp);
+        let side = assert_one_texel_per_pixel(&harness);
+        let rect = picture_rect(&harness);
+        let painted = harness.render().expect("wgpu renders the window");
+        let film = render(&Scene::default(), &RenderSettings::new(side, side));
+        let film_rgba = film.to_srgb8_rgba();
+        // Every texel is one screen pixel: the painted picture is the film,
+        // rim included, not a rescaled copy of it.
+        let (x0, y0) = (
+            (rect.left() * ppp).round() as u32,
+            (rect.top() * ppp).round() as u32,
+        );
+        let mut worst = 0u8;
+        let mut off = 0usize;
+        for row in 0..side {
+            for col in 0..side {
+                let painted_px = painted.get_pixel(x0 + col as u32, y0 + row as u32).0;
+                let k = 4 * (row * side + col);
+                let diff = (0..3)
+                    .map(|c| painted_px[c].abs_diff(film_rgba[k + c]))
+                    .max()
+                    .unwrap_or(0);
+                worst = worst.max(diff);
+                off += usize::from(diff > 0);
+            }
+        }
+        assert!(
+            worst <= 1,
+            "painted pixels differ from the film by up to {worst} steps \
+             ({off} of {} pixels differ) at ppp {ppp}",
+            side * side
+        );
+    }
 }

@@ -15,7 +15,7 @@ use std::ops::RangeInclusive;
 pub const COEFFICIENT_RANGE: RangeInclusive<f32> = 0.0..=1.0;
 
 /// The range the lab allows for the shininess n (the renderer's limit).
-pub const SHININESS_RANGE: RangeInclusive<f32> = 0.0..=1e7;
+pub const SHININESS_RANGE: RangeInclusive<f32> = 0.0..=crate::shade::MAX_SHININESS;
 
 /// Light azimuth in degrees, about V from +x toward +y. Values outside are
 /// wrapped into it.
@@ -25,8 +25,21 @@ pub const AZIMUTH_RANGE: RangeInclusive<f32> = -180.0..=180.0;
 /// = from behind the sphere). Values outside are clamped.
 pub const ELEVATION_RANGE: RangeInclusive<f32> = -90.0..=90.0;
 
-/// The side, in pixels, of the square image the lab renders by default.
+/// The side, in pixels, of the square image the lab renders by default
+/// (until a front end says how large it shows the picture).
 pub const DEFAULT_IMAGE_SIZE: usize = 384;
+
+/// The smallest side, in pixels, [`Action::SetImageSide`] renders at: below
+/// this the sphere is too coarse to learn from.
+pub const MIN_IMAGE_SIDE: usize = 64;
+
+/// The largest side, in pixels, [`Action::SetImageSide`] renders at: 2048²
+/// is about 4 M pixels, still an interactive render, and larger than the
+/// picture on any common screen at 1:1.
+pub const MAX_IMAGE_SIDE: usize = 2048;
+
+/// The sides [`Action::SetImageSide`] allows; others are clamped into it.
+pub const IMAGE_SIDE_RANGE: RangeInclusive<usize> = MIN_IMAGE_SIDE..=MAX_IMAGE_SIDE;
 
 /// One change a student can ask for. Every value is validated in
 /// [`SphereLab::apply`]: non-finite numbers are refused, the rest clamped to
@@ -52,6 +65,12 @@ pub enum Action {
     /// outside the disk is first moved radially onto the rim (L in the image
     /// plane).
     DragLightTo { x: f64, y: f64 },
+    /// Render a `side`×`side` image (the sphere is round, so the picture is
+    /// square), clamped to [`IMAGE_SIDE_RANGE`]. A front end sends the size
+    /// it shows the picture at, in physical pixels, so that one image pixel
+    /// is one screen pixel. [`Outcome::Unchanged`], and so no render, when
+    /// the image already has that size: it can be sent every frame.
+    SetImageSide(usize),
     /// Back to the default material, model and light. The image size stays.
     ResetToDefaults,
 }
@@ -212,6 +231,12 @@ impl SphereLab {
         &self.settings
     }
 
+    /// The (width, height) in pixels of the next [`Self::image`].
+    #[must_use]
+    pub fn image_size(&self) -> (usize, usize) {
+        (self.settings.width, self.settings.height)
+    }
+
     /// The unit vector toward the key light.
     #[must_use]
     pub fn light_direction(&self) -> Vec3 {
@@ -269,6 +294,16 @@ impl SphereLab {
             Action::SetModel(model) => replace(&mut self.scene.model, model),
             Action::SetLightAzEl { az, el } => self.set_light_az_el(az, el),
             Action::DragLightTo { x, y } => self.drag_light_to(x, y),
+            Action::SetImageSide(side) => {
+                let side = side.clamp(MIN_IMAGE_SIDE, MAX_IMAGE_SIDE);
+                if self.image_size() == (side, side) {
+                    Outcome::Unchanged
+                } else {
+                    self.settings.width = side;
+                    self.settings.height = side;
+                    Outcome::Changed
+                }
+            }
             Action::ResetToDefaults => {
                 let (scene, light) = Self::default_scene();
                 let before = (self.scene.clone(), self.light);
@@ -531,6 +566,65 @@ mod tests {
         assert_eq!(lab.scene(), &Scene::default());
         assert_eq!(lab.settings().width, 24);
         assert_eq!(lab.apply(Action::ResetToDefaults), Outcome::Unchanged);
+    }
+
+    #[test]
+    fn the_image_side_is_clamped() {
+        let mut lab = small_lab();
+        for (asked, got) in [
+            (0, MIN_IMAGE_SIDE),
+            (MIN_IMAGE_SIDE - 1, MIN_IMAGE_SIDE),
+            (MIN_IMAGE_SIDE, MIN_IMAGE_SIDE),
+            (683, 683),
+            (MAX_IMAGE_SIDE, MAX_IMAGE_SIDE),
+            (MAX_IMAGE_SIDE + 1, MAX_IMAGE_SIDE),
+            (usize::MAX, MAX_IMAGE_SIDE),
+        ] {
+            let _ = lab.apply(Action::SetImageSide(asked));
+            assert_eq!(lab.image_size(), (got, got), "asked for {asked}");
+        }
+    }
+
+    #[test]
+    fn the_same_image_side_does_not_render_again() {
+        let mut lab = small_lab();
+        assert_eq!(
+            lab.apply(Action::SetImageSide(MIN_IMAGE_SIDE)),
+            Outcome::Changed
+        );
+        let revision = lab.image().revision;
+        assert_eq!(
+            lab.apply(Action::SetImageSide(MIN_IMAGE_SIDE)),
+            Outcome::Unchanged
+        );
+        // Clamped onto the size it already has: also unchanged.
+        assert_eq!(lab.apply(Action::SetImageSide(1)), Outcome::Unchanged);
+        assert!(!lab.is_dirty());
+        assert_eq!(lab.image().revision, revision, "no re-render");
+    }
+
+    #[test]
+    fn the_next_image_has_the_new_side() {
+        let settings = RenderSettings::new(24, 24).with_pixel(crate::render::PixelMode::Centre);
+        let mut lab = SphereLab::with_settings(settings).expect("valid settings");
+        let _ = lab.apply(Action::SetKs(0.6));
+        let first = lab.image().revision;
+        assert_eq!(lab.apply(Action::SetImageSide(100)), Outcome::Changed);
+        assert!(lab.is_dirty());
+        // Only the size changed: the pixel mode and tolerance stay.
+        assert_eq!(
+            lab.settings(),
+            &RenderSettings {
+                width: 100,
+                height: 100,
+                ..settings
+            }
+        );
+        let expected = render(&lab.scene().clone(), lab.settings()).to_srgb8_rgba();
+        let image = lab.image();
+        assert_eq!(image.revision, first + 1);
+        assert_eq!((image.width, image.height), (100, 100));
+        assert_eq!(image.rgba, expected.as_slice());
     }
 
     #[test]

@@ -3,12 +3,9 @@
 
 use glam::{DVec3, Vec3};
 use shadelab::render::MAX_SIZE;
+use shadelab::shade::MAX_SHININESS;
 use shadelab::{Model, PixelMode};
 use std::fmt;
-
-/// The largest shininess the lab accepts (the library's `MAX_SHININESS`,
-/// which it does not re-export).
-pub const MAX_SHININESS: f32 = 1e7;
 
 /// A user-supplied value as shown inside quotes in a message: control
 /// characters (a newline would break the one-line error) are escaped.

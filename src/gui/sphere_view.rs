@@ -1,6 +1,7 @@
 //! The lab sphere with its controls: sliders and a model switch on the left,
 //! the picture on the right. Input becomes [`Action`]s; the picture is the
-//! lab's own pixels, uploaded to a texture only when they changed.
+//! lab's own pixels, rendered at the size they are shown in physical pixels
+//! and uploaded to a texture only when they changed.
 
 use crate::app::{
     AZIMUTH_RANGE, Action, COEFFICIENT_RANGE, ELEVATION_RANGE, Outcome, Rejection, SHININESS_RANGE,
@@ -8,8 +9,11 @@ use crate::app::{
 };
 use crate::render::view::image_point;
 use crate::shade::Model;
-use egui::load::SizedTexture;
-use egui::{ColorImage, CursorIcon, Rect, Sense, Slider, TextureHandle, TextureOptions, Vec2};
+use egui::emath::GuiRounding as _;
+use egui::{
+    Color32, ColorImage, CursorIcon, Rect, Role, Sense, Slider, TextureHandle, TextureOptions,
+    Vec2, WidgetInfo, pos2,
+};
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 
@@ -22,6 +26,11 @@ const LABEL_WIDTH: f32 = 64.0;
 
 /// The width of the controls panel, in points.
 const CONTROLS_WIDTH: f32 = 300.0;
+
+/// The picture is drawn at one texel per screen pixel, so no filtering is
+/// wanted; nearest also keeps it exact should the corner land a hair off a
+/// pixel boundary.
+const TEXTURE_OPTIONS: TextureOptions = TextureOptions::NEAREST;
 
 /// The picture as last uploaded: the texture and the pixels in it.
 struct Shown {
@@ -82,18 +91,55 @@ impl SphereView {
                 controls_ui(ui, &self.lab, self.refused, &mut actions)
             });
         self.apply_all(&mut actions);
-        // The texture must exist before the picture can be placed.
-        self.sync_texture(ui.ctx());
 
-        egui::CentralPanel::default().show(ui, |ui| {
-            if let Some(shown) = &self.shown {
-                sphere_ui(ui, shown, &mut actions);
-            }
-        });
+        egui::CentralPanel::default().show(ui, |ui| self.sphere_ui(ui, &mut actions));
         self.apply_all(&mut actions);
         // A drag changed the light: upload now, and this frame still shows
         // it, because texture updates are applied before the frame is painted.
         self.sync_texture(ui.ctx());
+    }
+
+    /// The picture, as large as fits, centred, at one texel per screen
+    /// pixel; a press or drag on it points the light through the image point
+    /// under the pointer.
+    fn sphere_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let ppp = ui.ctx().pixels_per_point();
+        let area = ui.available_rect_before_wrap();
+        // The largest square that fits, in whole physical pixels. The lab
+        // clamps it and re-renders only if it differs from the last one, so
+        // this is free in an idle window. (`as` saturates: a negative or NaN
+        // size becomes 0, which is clamped up.)
+        let fits = (area.width().min(area.height()) * ppp).floor() as usize;
+        // Never refused, so the student's "not applied" note stays.
+        let _ = self.lab.apply(Action::SetImageSide(fits));
+        // Rendered and uploaded now, so this frame shows the new size.
+        self.sync_texture(ui.ctx());
+        let Some(shown) = &self.shown else {
+            return;
+        };
+
+        // Exactly the image's pixels, with the corner on a pixel boundary.
+        let [w, h] = shown.image.size;
+        let size = Vec2::new(w as f32, h as f32) / ppp;
+        let min = (area.center() - size / 2.0).round_to_pixels(ppp);
+        let rect = Rect::from_min_size(min, size);
+        let response = ui
+            .allocate_rect(rect, Sense::click_and_drag())
+            .on_hover_cursor(CursorIcon::Crosshair);
+        response.widget_info(|| WidgetInfo::labeled(Role::Image, true, SPHERE_IMAGE_LABEL));
+        let whole = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
+        ui.painter()
+            .image(shown.texture.id(), rect, whole, Color32::WHITE);
+
+        if let Some(pos) = response.interact_pointer_pos() {
+            // Pointer → pixel space of the image (columns and rows as floats,
+            // (0, 0) the top-left corner) → the image plane; through the
+            // rect drawn into, not the (layout-rounded) response rect.
+            let col = f64::from((pos.x - rect.left()) / rect.width()) * w as f64;
+            let row = f64::from((pos.y - rect.top()) / rect.height()) * h as f64;
+            let (x, y) = image_point(col, row, w, h);
+            actions.push(Action::DragLightTo { x, y });
+        }
     }
 
     fn apply_all(&mut self, actions: &mut Vec<Action>) {
@@ -123,15 +169,12 @@ impl SphereView {
         let revision = image.revision;
         match &mut self.shown {
             Some(shown) => {
-                shown
-                    .texture
-                    .set(Arc::clone(&pixels), TextureOptions::LINEAR);
+                shown.texture.set(Arc::clone(&pixels), TEXTURE_OPTIONS);
                 shown.image = pixels;
                 shown.revision = revision;
             }
             None => {
-                let texture =
-                    ctx.load_texture("lab sphere", Arc::clone(&pixels), TextureOptions::LINEAR);
+                let texture = ctx.load_texture("lab sphere", Arc::clone(&pixels), TEXTURE_OPTIONS);
                 self.shown = Some(Shown {
                     texture,
                     image: pixels,
@@ -302,29 +345,5 @@ impl SliderRow {
             .on_disabled_hover_text("Lambert has no specular term");
         ui.end_row();
         response.changed().then_some(value)
-    }
-}
-
-/// The picture, as large as fits, centred; a press or drag on it points the
-/// light through the image point under the pointer.
-fn sphere_ui(ui: &mut egui::Ui, shown: &Shown, actions: &mut Vec<Action>) {
-    let area = ui.available_rect_before_wrap();
-    let side = area.width().min(area.height()).floor().max(1.0);
-    let rect = Rect::from_center_size(area.center(), Vec2::splat(side));
-    let picture = egui::Image::from_texture(SizedTexture::new(shown.texture.id(), rect.size()))
-        .fit_to_exact_size(rect.size())
-        .sense(Sense::click_and_drag())
-        .alt_text(SPHERE_IMAGE_LABEL);
-    let response = ui.put(rect, picture).on_hover_cursor(CursorIcon::Crosshair);
-
-    if let Some(pos) = response.interact_pointer_pos() {
-        let [w, h] = shown.image.size;
-        let rect = response.rect;
-        // Pointer → pixel space of the image (columns and rows as floats,
-        // (0, 0) the top-left corner) → the image plane.
-        let col = f64::from((pos.x - rect.left()) / rect.width()) * w as f64;
-        let row = f64::from((pos.y - rect.top()) / rect.height()) * h as f64;
-        let (x, y) = image_point(col, row, w, h);
-        actions.push(Action::DragLightTo { x, y });
     }
 }

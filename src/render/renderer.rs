@@ -35,8 +35,10 @@ pub struct RenderStats {
 #[derive(Debug)]
 pub struct Renderer {
     frame: Frame,
-    /// The scene and settings `frame` was prepared for.
-    prepared: Option<(Scene, RenderSettings)>,
+    /// The scene and settings `frame` was prepared for, if it still is:
+    /// kept as a value updated in place, so a new scene costs no allocation.
+    prepared: (Scene, RenderSettings),
+    prepared_valid: bool,
     /// One scratch per worker thread, so no frame allocates once warm.
     scratch: Vec<Mutex<Scratch>>,
 }
@@ -80,7 +82,8 @@ impl Renderer {
     pub fn new() -> Self {
         Self {
             frame: Frame::empty(),
-            prepared: None,
+            prepared: (Scene::default(), RenderSettings::default()),
+            prepared_valid: false,
             scratch: Vec::new(),
         }
     }
@@ -88,13 +91,13 @@ impl Renderer {
     /// Forgets everything derived from earlier frames, so the next render
     /// starts from scratch (buffers are kept; they hold no results).
     pub fn invalidate(&mut self) {
-        self.prepared = None;
+        self.prepared_valid = false;
     }
 
     /// Renders `scene` into `film`, resizing it to the settings' size.
     ///
-    /// The scene and settings must be valid (`validate()`); invalid numbers
-    /// give unspecified but finite-free-of-panic output.
+    /// The scene and settings should be valid (`validate()`); for invalid
+    /// numbers the pixels are unspecified, but nothing panics.
     pub fn render_into(
         &mut self,
         scene: &Scene,
@@ -103,13 +106,13 @@ impl Renderer {
     ) -> RenderStats {
         let (w, h) = (settings.width, settings.height);
         film.resize(w, h);
-        let current = self
-            .prepared
-            .as_ref()
-            .is_some_and(|(s, r)| s == scene && r == settings);
+        let current =
+            self.prepared_valid && self.prepared.0 == *scene && self.prepared.1 == *settings;
         if !current {
             self.frame.prepare(scene, settings);
-            self.prepared = Some((scene.clone(), *settings));
+            self.prepared.0.clone_from(scene);
+            self.prepared.1 = *settings;
+            self.prepared_valid = true;
         }
         let threads = rayon::current_num_threads().max(1);
         while self.scratch.len() < threads {

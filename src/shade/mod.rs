@@ -20,7 +20,7 @@ pub use fastmath::{exp_neg, ln_1m, pow_1m};
 pub use half_vector::HalfVector;
 pub use lambert::lambert;
 pub use light::{Light, LightSample, az_el_to_dir, dir_to_az_el};
-pub use material::Material;
+pub use material::{MAX_SHININESS, Material};
 pub use model::Model;
 pub use phong::phong;
 pub use radiance::{ShadingPoint, radiance};

@@ -56,7 +56,11 @@ pub fn radiance(
         let Some(sample) = light.sample(point.p) else {
             continue;
         };
-        let hv = HalfVector::new_f32(sample.wi, point.v);
+        // H is a per-frame constant for a directional light: correctly rounded.
+        let hv = match light {
+            Light::Directional { .. } => HalfVector::new(sample.wi, point.v),
+            Light::Point { .. } => HalfVector::new_f32(sample.wi, point.v),
+        };
         let (d, s) = light_factors(model, material.shininess, point.n, sample.wi, &hv);
         lo += sample.radiance
             * (material.kd * d * material.diffuse_color
