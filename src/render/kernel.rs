@@ -97,17 +97,20 @@ pub(crate) fn shade(frame: &Frame, batch: &mut Batch) {
         spec_ranges,
     } = batch;
     let (nx, ny, nz, inside) = (&nx[..n], &ny[..n], &nz[..n], &inside[..n]);
-    r.clear();
-    g.clear();
-    b.clear();
-    let [ar, ag, ab] = frame.ambient;
-    let [br, bg, bb] = frame.background;
-    for &m in inside {
-        r.push(br + m * (ar - br));
-        g.push(bg + m * (ag - bg));
-        b.push(bb + m * (ab - bb));
+    for c in [&mut *r, &mut *g, &mut *b] {
+        c.resize(n, 0.0);
     }
     let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
+    // Ambient inside the disk, the background outside.
+    for ((c, &a), &bgc) in [&mut *r, &mut *g, &mut *b]
+        .into_iter()
+        .zip(&frame.ambient)
+        .zip(&frame.background)
+    {
+        for (v, &m) in c.iter_mut().zip(inside) {
+            *v = bgc + m * (a - bgc);
+        }
+    }
     for (li, light) in frame.lights.iter().enumerate() {
         if light.diffuse {
             diffuse(light, nx, ny, nz, inside, r, g, b);
