@@ -63,8 +63,24 @@ impl Batch {
         }
     }
 
+    /// Makes room for `n` more points without reallocating.
+    pub fn reserve(&mut self, n: usize) {
+        for v in [
+            &mut self.nx,
+            &mut self.ny,
+            &mut self.nz,
+            &mut self.inside,
+            &mut self.r,
+            &mut self.g,
+            &mut self.b,
+        ] {
+            v.reserve(n);
+        }
+    }
+
     /// Appends a point known to lie on the sphere, with its normal computed
     /// in f64 by the caller (accurate near the rim).
+    #[inline]
     pub fn push_normal(&mut self, x: f64, y: f64, z: f64) {
         self.nx.push(x as f32);
         self.ny.push(y as f32);

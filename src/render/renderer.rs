@@ -55,7 +55,7 @@ struct Scratch {
     /// One band row's pixel classes (see `adaptive::classify_row`).
     class: Vec<u8>,
     /// One band row of smooth-rule values and error estimates.
-    smooth_v: Vec<[f32; 3]>,
+    smooth_v: [Vec<f32>; 3],
     smooth_err: Vec<f32>,
     /// Per centre of `grid`: its region code (see `region_codes`).
     code: Vec<u32>,
@@ -225,7 +225,9 @@ fn aa_band(
     x_edges.clear();
     x_edges.extend((0..=w).map(|i| x_edge(i as f64, w)));
     class.resize(w, OUTSIDE);
-    smooth_v.resize(w, [0.0; 3]);
+    for v in smooth_v.iter_mut() {
+        v.resize(w, 0.0);
+    }
     smooth_err.resize(w, f32::INFINITY);
     row_ok.clear();
     let mut samples = 0u64;
@@ -287,7 +289,7 @@ fn aa_band(
             if c == OUTSIDE {
                 *px = bg;
             } else if smooth {
-                *px = smooth_v[i];
+                *px = [smooth_v[0][i], smooth_v[1][i], smooth_v[2][i]];
             } else {
                 hard.push((i, jr, c == CROSSED));
             }
@@ -300,6 +302,11 @@ fn aa_band(
     owner.clear();
     weight.clear();
     batch.clear();
+    // Room for a full batch and one more pixel's nodes: kept across frames,
+    // so warm frames never grow these buffers.
+    batch.reserve(2 * FLUSH);
+    owner.reserve(2 * FLUSH);
+    weight.reserve(2 * FLUSH);
     let flush =
         |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>, acc: &mut [[f64; 4]]| {
             shade(frame, batch);
@@ -418,14 +425,20 @@ fn uniform_stencil(code: &[u32], w: usize, rr: usize, i: usize) -> bool {
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn smooth_row(grid: &[Vec<f32>; 3], w: usize, rr: usize, value: &mut [[f32; 3]], err: &mut [f32]) {
+fn smooth_row(
+    grid: &[Vec<f32>; 3],
+    w: usize,
+    rr: usize,
+    value: &mut [Vec<f32>; 3],
+    err: &mut [f32],
+) {
     err.fill(0.0);
     if w < 2 * HALO + 1 {
         err.fill(f32::INFINITY);
         return;
     }
     let n = w - 2 * HALO;
-    for (c, g) in grid.iter().enumerate() {
+    for (g, value) in grid.iter().zip(value.iter_mut()) {
         let row =
             |dr: usize, di: usize| &g[(rr + dr - HALO) * w + di..(rr + dr - HALO) * w + di + n];
         let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
@@ -444,7 +457,7 @@ fn smooth_row(grid: &[Vec<f32>; 3], w: usize, rr: usize, value: &mut [[f32; 3]],
             let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
             // The average of a non-negative function is non-negative; the
             // difference terms can undershoot by rounding next to a dark region.
-            value[k][c] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+            value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
             err[k] = err[k].max(h4.abs());
         }
     }
