@@ -130,11 +130,15 @@ pub(crate) const CROSSED: u8 = 2;
 /// The analytic guard for one row of pixels with column edges `x_edges`
 /// and bottom and top `yb`, `yt`; `nz` is the normal's z at each centre.
 ///
-/// A curve {g = 0} can cross a pixel only if |g(centre)| ≤ |∇g|·half_diag,
-/// with |∇(N·a)| ≤ |a_xy| + |a_z|·r/z over the pixel (r/z is largest at the
-/// farthest corner); for a lobe's kink |∇(R·V)| ≤ 4(1 + r/z). The tests
-/// are done in squares, without square roots, one light at a time over the
-/// whole row, so they vectorise.
+/// A terminator {g = N·a − b = 0} can cross a pixel only if, by Taylor's
+/// theorem about the centre c with d the offset to any point of the pixel,
+///
+///   |g(c)| ≤ |g_x(c)|·w/2 + |g_y(c)|·h/2 + ½·|a_z|·|d|²/z_min³
+///
+/// where g's Hessian is a_z times that of z = √(1 − x² − y²), whose
+/// spectral norm is exactly 1/z³, largest at the pixel's farthest corner.
+/// For a lobe's kink the cruder |∇(R·V)| ≤ 4(1 + r/z) serves (rare: small
+/// n only). One light at a time over the whole row, so it vectorises.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -190,12 +194,21 @@ pub(crate) fn classify_row(
         let slack = g.abs() - flat * hd - 1e-6;
         slack <= 0.0 || slack * slack <= (steep * hd) * (steep * hd) * r_over_z_sq
     };
+    let (half_w, half_h) = (0.5 * (x_edges[1] - x_edges[0]), 0.5 * (yt - yb));
+    let d2 = half_w * half_w + half_h * half_h;
     for l in frame.lights.iter().filter(|l| l.diffuse || l.specular) {
         let a = l.plane_a;
         for i in 0..w {
             let cx = 0.5 * (x_edges[i] + x_edges[i + 1]);
-            let g = cx * a.x + cy * a.y + f64::from(nz[i]) * a.z - l.plane_b;
-            let crossed = may_cross(g, l.plane_axy, a.z.abs(), far(i));
+            let cz = f64::from(nz[i]).max(1e-12);
+            let g = cx * a.x + cy * a.y + cz * a.z - l.plane_b;
+            let (gx, gy) = (a.x - a.z * cx / cz, a.y - a.z * cy / cz);
+            let fx = x_edges[i].abs().max(x_edges[i + 1].abs());
+            let z_min2 = (1.0 - fx * fx - fy * fy).max(1e-300);
+            let curvature = 0.5 * a.z.abs() * d2 / (z_min2 * z_min2.sqrt());
+            // Rounding in the f32 z and in this test allowed for.
+            let reach = (gx.abs() * half_w + gy.abs() * half_h + curvature) * 1.0001 + 1e-6;
+            let crossed = g.abs() <= reach;
             class[i] = if class[i] == UNCROSSED && crossed {
                 CROSSED
             } else {

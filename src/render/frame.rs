@@ -21,8 +21,6 @@ pub(crate) struct FrameLight {
     /// The terminator as a plane: on the unit sphere, N·L > 0 ⟺ N·a > b.
     pub plane_a: DVec3,
     pub plane_b: f64,
-    /// |(a_x, a_y)|, hoisted for the per-pixel guard.
-    pub plane_axy: f64,
     /// Whether the highlight is narrower than a few pixels, so that pixels
     /// near it must be integrated by the hard-pixel rule.
     pub narrow: bool,
@@ -180,7 +178,6 @@ impl Frame {
             let pixel = 2.2 / settings.width.min(settings.height) as f64;
             let narrow = lobe.is_some_and(|l| l.sigma_min < NARROW_LOBE_PIXELS * pixel);
             self.lights.push(FrameLight {
-                plane_axy: plane_a.x.hypot(plane_a.y),
                 narrow,
                 kink,
                 kind,
