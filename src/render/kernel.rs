@@ -127,43 +127,86 @@ pub(crate) fn shade(frame: &Frame, batch: &mut Batch) {
             *v = bgc + m * (a - bgc);
         }
     }
+    let (points, mut out) = (Points { nx, ny, nz, inside }, Rgb { r, g, b });
     for (li, light) in frame.lights.iter().enumerate() {
         if light.diffuse {
-            diffuse(light, nx, ny, nz, inside, r, g, b);
+            diffuse(light, points, &mut out);
         }
         if light.specular {
             let (k0, k1) = spec_ranges.get(li).copied().unwrap_or((0, n));
-            let (k0, k1) = (k0.min(n), k1.min(n));
-            if k0 < k1 {
-                let s = k0..k1;
-                let (nx, ny, nz, inside) = (
-                    &nx[s.clone()],
-                    &ny[s.clone()],
-                    &nz[s.clone()],
-                    &inside[s.clone()],
-                );
-                let (r, g, b) = (&mut r[s.clone()], &mut g[s.clone()], &mut b[s]);
-                match frame.model {
-                    Model::Lambert => {}
-                    Model::Phong => {
-                        specular(light, frame.shininess, phong, nx, ny, nz, inside, r, g, b)
-                    }
-                    Model::BlinnPhong => specular(
-                        light,
-                        frame.shininess,
-                        blinn_phong,
-                        nx,
-                        ny,
-                        nz,
-                        inside,
-                        r,
-                        g,
-                        b,
-                    ),
+            let s = k0.min(n)..k1.min(n);
+            if s.is_empty() {
+                continue;
+            }
+            let (points, mut out) = (points.range(s.clone()), out.range(s));
+            match frame.model {
+                Model::Lambert => {}
+                Model::Phong => specular(light, frame.shininess, phong, points, &mut out),
+                Model::BlinnPhong => {
+                    specular(light, frame.shininess, blinn_phong, points, &mut out)
                 }
             }
         }
     }
+}
+
+/// Normals and the inside mask of a batch (or part of one), equal lengths.
+#[derive(Clone, Copy)]
+struct Points<'a> {
+    nx: &'a [f32],
+    ny: &'a [f32],
+    nz: &'a [f32],
+    inside: &'a [f32],
+}
+
+/// The radiance being summed for the same points, per channel.
+struct Rgb<'a> {
+    r: &'a mut [f32],
+    g: &'a mut [f32],
+    b: &'a mut [f32],
+}
+
+impl<'a> Points<'a> {
+    fn range(self, s: std::ops::Range<usize>) -> Self {
+        Self {
+            nx: &self.nx[s.clone()],
+            ny: &self.ny[s.clone()],
+            nz: &self.nz[s.clone()],
+            inside: &self.inside[s],
+        }
+    }
+
+    /// The normal of point k.
+    #[inline(always)]
+    fn n(&self, k: usize) -> Vec3 {
+        Vec3::new(self.nx[k], self.ny[k], self.nz[k])
+    }
+}
+
+impl Rgb<'_> {
+    fn range(&mut self, s: std::ops::Range<usize>) -> Rgb<'_> {
+        Rgb {
+            r: &mut self.r[s.clone()],
+            g: &mut self.g[s.clone()],
+            b: &mut self.b[s],
+        }
+    }
+
+    /// Adds colour `c` times `v` to point k.
+    #[inline(always)]
+    fn add(&mut self, k: usize, [cr, cg, cb]: [f32; 3], v: f32) {
+        self.r[k] += cr * v;
+        self.g[k] += cg * v;
+        self.b[k] += cb * v;
+    }
+}
+
+/// Cuts both to the same length `n`, so the loops below carry no bounds
+/// checks and vectorise.
+#[inline(always)]
+fn same_len<'a, 'b>(p: Points<'a>, out: &'b mut Rgb<'_>) -> (usize, Points<'a>, Rgb<'b>) {
+    let n = p.nx.len();
+    (n, p.range(0..n), out.range(0..n))
 }
 
 /// L at a point for a light of this kind.
@@ -178,96 +221,67 @@ fn light_dir(kind: &FrameLightKind, n: Vec3) -> Vec3 {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The diffuse term kd·diffuse_colour·max(0, N·L) of one light.
 #[inline(always)]
-fn diffuse(
-    light: &FrameLight,
-    nx: &[f32],
-    ny: &[f32],
-    nz: &[f32],
-    inside: &[f32],
-    r: &mut [f32],
-    g: &mut [f32],
-    b: &mut [f32],
-) {
-    let n = nx.len();
-    let (ny, nz, inside, r, g, b) = (
-        &ny[..n],
-        &nz[..n],
-        &inside[..n],
-        &mut r[..n],
-        &mut g[..n],
-        &mut b[..n],
-    );
-    let [kr, kg, kb] = light.kd;
+fn diffuse(light: &FrameLight, points: Points<'_>, out: &mut Rgb<'_>) {
+    let (n, p, mut out) = same_len(points, out);
     // One loop per kind, so the loop body has no branch on the light.
     match light.kind {
         FrameLightKind::Directional { l, .. } => {
             for k in 0..n {
-                let d = lambert(Vec3::new(nx[k], ny[k], nz[k]), l) * inside[k];
-                r[k] += kr * d;
-                g[k] += kg * d;
-                b[k] += kb * d;
+                out.add(k, light.kd, lambert(p.n(k), l) * p.inside[k]);
             }
         }
         kind @ FrameLightKind::Point { .. } => {
             for k in 0..n {
-                let nn = Vec3::new(nx[k], ny[k], nz[k]);
-                let d = lambert(nn, light_dir(&kind, nn)) * inside[k];
-                r[k] += kr * d;
-                g[k] += kg * d;
-                b[k] += kb * d;
+                let nn = p.n(k);
+                out.add(k, light.kd, lambert(nn, light_dir(&kind, nn)) * p.inside[k]);
             }
         }
     }
 }
 
 /// The gated specular term (zero where N·L ≤ 0, as in the shader).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn specular(
     light: &FrameLight,
     shininess: f32,
     lobe: impl Fn(Vec3, &HalfVector, f32) -> f32,
-    nx: &[f32],
-    ny: &[f32],
-    nz: &[f32],
-    inside: &[f32],
-    r: &mut [f32],
-    g: &mut [f32],
-    b: &mut [f32],
+    points: Points<'_>,
+    out: &mut Rgb<'_>,
 ) {
-    let n = nx.len();
-    let (ny, nz, inside, r, g, b) = (
-        &ny[..n],
-        &nz[..n],
-        &inside[..n],
-        &mut r[..n],
-        &mut g[..n],
-        &mut b[..n],
-    );
-    let [kr, kg, kb] = light.ks;
+    let (n, p, mut out) = same_len(points, out);
     match light.kind {
         FrameLightKind::Directional { l, hv } => {
             for k in 0..n {
-                let nn = Vec3::new(nx[k], ny[k], nz[k]);
+                let nn = p.n(k);
                 let s = lobe(nn, &hv, shininess);
-                let s = if nn.dot(l) > 0.0 { s * inside[k] } else { 0.0 };
-                r[k] += kr * s;
-                g[k] += kg * s;
-                b[k] += kb * s;
+                out.add(
+                    k,
+                    light.ks,
+                    if nn.dot(l) > 0.0 {
+                        s * p.inside[k]
+                    } else {
+                        0.0
+                    },
+                );
             }
         }
         FrameLightKind::Point { .. } => {
             for k in 0..n {
-                let nn = Vec3::new(nx[k], ny[k], nz[k]);
+                let nn = p.n(k);
                 let l = light_dir(&light.kind, nn);
                 let hv = HalfVector::new_f32(l, VIEW);
                 let s = lobe(nn, &hv, shininess);
-                let s = if nn.dot(l) > 0.0 { s * inside[k] } else { 0.0 };
-                r[k] += kr * s;
-                g[k] += kg * s;
-                b[k] += kb * s;
+                out.add(
+                    k,
+                    light.ks,
+                    if nn.dot(l) > 0.0 {
+                        s * p.inside[k]
+                    } else {
+                        0.0
+                    },
+                );
             }
         }
     }
