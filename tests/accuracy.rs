@@ -1,5 +1,7 @@
 //! Accuracy of the renderer against an independent f64 reference
-//! (tests/reference), at 256², in both pixel modes; the reference's own
+//! (tests/reference), at 256², in both pixel modes, with directional lights,
+//! point lights (general, close, grazing, behind) and both together; the
+//! reference's own
 //! error bound, proved by self-tests; and property tests of the output and
 //! of the f32 lobes near their peak.
 //!
@@ -50,8 +52,50 @@ fn light_dirs() -> Vec<(&'static str, Vec3)> {
     ]
 }
 
+/// The four point-light positions of the accuracy cases: general, close
+/// (the lit cap N_z > 2/3 is small and the lobe twice as narrow as for a
+/// light at infinity), grazing (the lit region is a lune at the right limb)
+/// and behind (the lit cap N·a > 1 lies wholly on the far side: the image is
+/// black).
+fn light_positions() -> Vec<(&'static str, Vec3)> {
+    vec![
+        ("P=(2,2,3)", Vec3::new(2.0, 2.0, 3.0)),
+        ("P=(0,0,1.5) close", Vec3::new(0.0, 0.0, 1.5)),
+        ("P=(3,0,0.2) grazing", Vec3::new(3.0, 0.0, 0.2)),
+        ("P=(½,½,−2) behind", Vec3::new(0.5, 0.5, -2.0)),
+    ]
+}
+
+const POINT_SHININESS: [f32; 3] = [10.0, 1000.0, 100_000.0];
+
 /// A white sphere, Ia = 1, one white light, black background.
 fn white_scene(model: Model, ka: f32, kd: f32, ks: f32, n: f32, dir: Vec3) -> Scene {
+    white_scene_lit(
+        model,
+        ka,
+        kd,
+        ks,
+        n,
+        Light::directional(dir, Vec3::ONE).expect("a valid direction"),
+    )
+}
+
+/// [`white_scene`] with a white point light at `position`.
+fn point_scene(model: Model, ka: f32, kd: f32, ks: f32, n: f32, position: Vec3) -> Scene {
+    white_scene_lit(
+        model,
+        ka,
+        kd,
+        ks,
+        n,
+        Light::Point {
+            position,
+            color: Vec3::ONE,
+        },
+    )
+}
+
+fn white_scene_lit(model: Model, ka: f32, kd: f32, ks: f32, n: f32, light: Light) -> Scene {
     Scene {
         material: Material {
             ka,
@@ -63,7 +107,7 @@ fn white_scene(model: Model, ka: f32, kd: f32, ks: f32, n: f32, dir: Vec3) -> Sc
             specular_color: Vec3::ONE,
         },
         model,
-        lights: vec![Light::directional(dir, Vec3::ONE).expect("a valid direction")],
+        lights: vec![light],
         ambient_light: Vec3::ONE,
         background: Vec3::ZERO,
     }
@@ -105,6 +149,63 @@ fn combined_cases() -> Vec<Case> {
             scene: white_scene(model, 0.1, 0.6, 0.3, 100.0, Vec3::ONE),
         })
         .collect()
+}
+
+fn point_lambert_cases() -> Vec<Case> {
+    light_positions()
+        .into_iter()
+        .map(|(ln, p)| Case {
+            name: format!("lambert {ln}"),
+            scene: point_scene(Model::Lambert, 0.0, 1.0, 0.0, 32.0, p),
+        })
+        .collect()
+}
+
+fn point_specular_cases(model: Model) -> Vec<Case> {
+    let mut out = Vec::new();
+    for n in POINT_SHININESS {
+        for (ln, p) in light_positions() {
+            out.push(Case {
+                name: format!("{model} n={n} {ln}"),
+                scene: point_scene(model, 0.0, 0.0, 1.0, n, p),
+            });
+        }
+    }
+    out
+}
+
+/// A directional and a point light together, coloured, on a coloured
+/// sphere in front of a grey background: every term, and the terminator of
+/// each light crossing the other's.
+fn mixed_scene() -> Scene {
+    Scene {
+        material: Material {
+            ka: 0.1,
+            kd: 0.6,
+            ks: 0.3,
+            shininess: 1000.0,
+            ambient_color: Vec3::ONE,
+            diffuse_color: Vec3::new(0.8, 0.5, 0.3),
+            specular_color: Vec3::ONE,
+        },
+        model: Model::BlinnPhong,
+        lights: vec![
+            Light::directional(Vec3::ONE, Vec3::new(1.0, 0.9, 0.8)).expect("a valid direction"),
+            Light::Point {
+                position: Vec3::new(-2.0, 1.0, 3.0),
+                color: Vec3::new(0.3, 0.6, 1.0),
+            },
+        ],
+        ambient_light: Vec3::ONE,
+        background: Vec3::splat(0.2),
+    }
+}
+
+fn mixed_cases() -> Vec<Case> {
+    vec![Case {
+        name: "blinn-phong n=1000 L=(1,1,1)/√3 + P=(−2,1,3), coloured".into(),
+        scene: mixed_scene(),
+    }]
 }
 
 // ---------------------------------------------------------------------------
@@ -274,6 +375,62 @@ fn combined_aa() {
     run_family("combined", combined_cases(), PixelMode::Aa);
 }
 
+#[test]
+fn point_lambert_centre() {
+    run_family("point lambert", point_lambert_cases(), PixelMode::Centre);
+}
+
+#[test]
+fn point_lambert_aa() {
+    run_family("point lambert", point_lambert_cases(), PixelMode::Aa);
+}
+
+#[test]
+fn point_phong_centre() {
+    run_family(
+        "point phong",
+        point_specular_cases(Model::Phong),
+        PixelMode::Centre,
+    );
+}
+
+#[test]
+fn point_phong_aa() {
+    run_family(
+        "point phong",
+        point_specular_cases(Model::Phong),
+        PixelMode::Aa,
+    );
+}
+
+#[test]
+fn point_blinn_phong_centre() {
+    run_family(
+        "point blinn-phong",
+        point_specular_cases(Model::BlinnPhong),
+        PixelMode::Centre,
+    );
+}
+
+#[test]
+fn point_blinn_phong_aa() {
+    run_family(
+        "point blinn-phong",
+        point_specular_cases(Model::BlinnPhong),
+        PixelMode::Aa,
+    );
+}
+
+#[test]
+fn mixed_lights_centre() {
+    run_family("mixed lights", mixed_cases(), PixelMode::Centre);
+}
+
+#[test]
+fn mixed_lights_aa() {
+    run_family("mixed lights", mixed_cases(), PixelMode::Aa);
+}
+
 /// The 8-bit PNG, written and decoded, against round(255·srgb(reference)).
 #[test]
 fn combined_png_is_the_correctly_rounded_srgb_of_the_reference() {
@@ -416,6 +573,115 @@ fn reference_closed_form_spot_values() {
         g.as_vec3(),
     ));
     close(r.radiance(-0.1, 0.0), 0.0, "gate");
+    // Point light at (0, 0, 2), Lambert: at N = (0.6, 0, 0.8), a − N =
+    // (−0.6, 0, 1.2) and N·L = 0.6/√1.8 = 1/√5; N·a > 1 is the lit cap, so
+    // N = (0.8, 0, 0.6) is lit (N·L = 0.2/√2.6) and (0.9, 0, √0.19) is not.
+    let p2 = Vec3::new(0.0, 0.0, 2.0);
+    let r = Reference::new(&point_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, p2));
+    close(
+        r.radiance(0.6, 0.0),
+        1.0 / 5f64.sqrt(),
+        "point lambert 1/√5",
+    );
+    close(
+        r.radiance(0.8, 0.0),
+        0.2 / 2.6f64.sqrt(),
+        "point lambert lit",
+    );
+    close(r.radiance(0.9, 0.0), 0.0, "point lambert unlit");
+    // The peak on the axis: N = V, L = V, H = V: spec = 1 exactly.
+    let r = Reference::new(&point_scene(Model::BlinnPhong, 0.0, 0.5, 1.0, 1e5, p2));
+    close(r.radiance(0.0, 0.0), 1.5, "point blinn peak on the axis");
+    let r = Reference::new(&point_scene(Model::Phong, 0.0, 0.5, 1.0, 1e5, p2));
+    close(r.radiance(0.0, 0.0), 1.5, "point phong peak on the axis");
+    // Away from the peak, L and H per point: (N·H)^7 and (R·V)^7 by powf,
+    // plus kd·N·L; the gate: nothing where N·a ≤ 1.
+    let pa = DVec3::new(2.0, 2.0, 3.0);
+    let nn = DVec3::new(0.3, -0.2, (1.0 - 0.13f64).sqrt());
+    let l = (pa - nn).normalize();
+    let h = (l + DVec3::Z).normalize();
+    let rv = (2.0 * nn.dot(l) * nn - l).z;
+    for (model, spec) in [
+        (Model::BlinnPhong, nn.dot(h).powf(7.0)),
+        (Model::Phong, rv.powf(7.0)),
+    ] {
+        let r = Reference::new(&point_scene(model, 0.0, 0.5, 1.0, 7.0, pa.as_vec3()));
+        close(
+            r.radiance(0.3, -0.2),
+            0.5 * nn.dot(l) + spec,
+            &format!("point {model} (·)^7"),
+        );
+        // N = (−0.8, −0.6, 0): N·a = −2.8.
+        close(r.radiance(-0.79, -0.6), 0.0, &format!("point {model} gate"));
+    }
+    // A light inside the sphere lights nothing that is seen: ambient only.
+    let r = Reference::new(&point_scene(
+        Model::BlinnPhong,
+        0.25,
+        1.0,
+        1.0,
+        1.0,
+        Vec3::new(0.0, 0.0, 0.5),
+    ));
+    close(r.radiance(0.0, 0.0), 0.25, "light inside");
+    close(r.radiance(0.3, -0.4), 0.25, "light inside");
+}
+
+/// The highlight peaks the reference finds for point lights are the mirror
+/// points: N = H(N) to rounding, lit, on the visible side, the view ray
+/// reflected there passes through the light, and the lobe there is 1. A
+/// light placed on the reflected ray of a chosen normal puts the peak at that
+/// normal (up to the f32 rounding of the position). The light behind has
+/// no peak.
+#[test]
+fn reference_point_light_peaks_are_mirror_points() {
+    let mut cases: Vec<(String, Vec3, Option<DVec3>)> = light_positions()
+        .into_iter()
+        .map(|(name, p)| (name.to_string(), p, None))
+        .collect();
+    for (x, y, t) in [
+        (0.3, -0.2, 2.0),
+        (-0.7, 0.6, 0.5),
+        (0.05, 0.9, 4.0),
+        (0.0, 0.0, 0.2),
+    ] {
+        let n = DVec3::new(x, y, (1.0f64 - x * x - y * y).sqrt());
+        let refl = 2.0 * n.z * n - DVec3::Z;
+        let p = (n + t * refl).as_vec3();
+        cases.push((format!("mirror of N=({x}, {y}) at t={t}"), p, Some(n)));
+    }
+    for (name, p, want) in cases {
+        let scene = point_scene(Model::BlinnPhong, 0.0, 0.0, 1.0, 1e5, p);
+        let r = Reference::new(&scene);
+        let peak = r.peaks()[0];
+        let a = p.as_dvec3();
+        eprintln!("peak {name}: {peak:?}");
+        if name.contains("behind") {
+            assert!(peak.is_none(), "{name}: a peak behind the sphere: {peak:?}");
+            continue;
+        }
+        let n = peak.unwrap_or_else(|| panic!("{name}: no peak found"));
+        let l = (a - n).normalize();
+        let h = (l + DVec3::Z).normalize();
+        let refl = 2.0 * n.z * n - DVec3::Z;
+        assert!((n.length() - 1.0).abs() < 1e-14 && n.z > 0.0, "{name}: {n}");
+        assert!(
+            (n - h).length() < 1e-13,
+            "{name}: |N − H(N)| = {:e}",
+            (n - h).length()
+        );
+        assert!(n.dot(a) > 1.0, "{name}: the peak is unlit");
+        let miss = (a - n).cross(refl).length() / (a - n).length();
+        assert!(
+            miss < 1e-12 && (a - n).dot(refl) > 0.0,
+            "{name}: the mirrored ray misses by {miss:e}"
+        );
+        let v = r.radiance(n.x, n.y)[0];
+        assert!((v - 1.0).abs() < 1e-12, "{name}: lobe {v} at the peak");
+        if let Some(w) = want {
+            assert!((n - w).length() < 1e-6, "{name}: peak {n} vs {w}");
+        }
+    }
 }
 
 /// The ambient-only scene's aa value is the exact covered fraction of each
@@ -496,6 +762,43 @@ fn reference_integrals_match_closed_forms() {
             },
         ));
     }
+    // A white point light on the axis at height h lights the cap z > 1/h.
+    // Lambert: with u = h² + 1 − 2hz,
+    // ∫_disk max(0, N·L) dA = 2π ∫_{1/h}^1 z(hz − 1)/√u dz
+    //   = π/(4h²)·[F(h² − 1) − F((h − 1)²)],
+    // F(u) = 2AB√u − (2/3)(A + B)u^{3/2} + (2/5)u^{5/2}, A = h² + 1, B = h² − 1.
+    let point_lambert_total = |h: f64| {
+        let (a, b) = (h * h + 1.0, h * h - 1.0);
+        let f =
+            |u: f64| 2.0 * a * b * u.sqrt() - 2.0 / 3.0 * (a + b) * u.powf(1.5) + 0.4 * u.powf(2.5);
+        PI / (4.0 * h * h) * (f(h * h - 1.0) - f((h - 1.0) * (h - 1.0)))
+    };
+    for h in [1.01f32, 1.5, 3.0] {
+        cases.push((
+            format!("lambert P=(0,0,{h})"),
+            point_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, Vec3::new(0.0, 0.0, h)),
+            point_lambert_total(f64::from(h)),
+        ));
+    }
+    // The lobes of the light at (0, 0, 1.5) as 1-D integrals over the polar
+    // angle θ of N, 2π ∫_0^{θc} spec(θ) cos θ sin θ dθ with cos θc = 1/h, by
+    // composite Simpson split at the Phong kink (no code shared with the
+    // reference). n = 0: the projected cap, π(1 − 1/h²).
+    let h = 1.5f64;
+    for n in [0.0f32, 1.0, 3.0, 10.0, 1000.0, 1e5] {
+        for model in [Model::BlinnPhong, Model::Phong] {
+            let want = if n == 0.0 {
+                PI * (1.0 - 1.0 / (h * h))
+            } else {
+                axial_point_lobe_integral(model, h, f64::from(n))
+            };
+            cases.push((
+                format!("{model} P=(0,0,{h}) n={n}"),
+                point_scene(model, 0.0, 0.0, 1.0, n, Vec3::new(0.0, 0.0, h as f32)),
+                want,
+            ));
+        }
+    }
     let mut failures = Vec::new();
     for (w, h) in [(SIZE, SIZE), (19, 19), (1, 1)] {
         for (name, scene, want) in &cases {
@@ -521,6 +824,50 @@ fn reference_integrals_match_closed_forms() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// 2π ∫_0^{θc} spec(θ) cos θ sin θ dθ for a white point light at (0, 0, h):
+/// the integral over the image of the specular term, by composite Simpson in
+/// θ on [0, θk] and [θk, θc], θk the zero of R·V (Phong) found by bisection.
+fn axial_point_lobe_integral(model: Model, h: f64, n: f64) -> f64 {
+    let nrm = |t: f64| DVec3::new(t.sin(), 0.0, t.cos());
+    let cosine = |t: f64| {
+        let nn = nrm(t);
+        let l = (DVec3::new(0.0, 0.0, h) - nn).normalize();
+        match model {
+            Model::Phong => (2.0 * nn.dot(l) * nn - l).z,
+            _ => nn.dot((l + DVec3::Z).normalize()),
+        }
+    };
+    let f = |t: f64| {
+        let c = cosine(t).max(0.0);
+        TAU * c.powf(n) * t.cos() * t.sin()
+    };
+    let tc = (1.0 / h).acos();
+    let mut cuts = vec![0.0, tc];
+    if cosine(tc) < 0.0 {
+        let (mut lo, mut hi) = (0.0, tc);
+        for _ in 0..200 {
+            let m = 0.5 * (lo + hi);
+            if cosine(m) > 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        cuts.insert(1, 0.5 * (lo + hi));
+    }
+    let simpson = |a: f64, b: f64| {
+        let m = 200_000;
+        let hh = (b - a) / m as f64;
+        let mut acc = Sum::default();
+        acc.add(f(a) + f(b));
+        for k in 1..m {
+            acc.add(if k % 2 == 1 { 4.0 } else { 2.0 } * f(a + k as f64 * hh));
+        }
+        acc.get() * hh / 3.0
+    };
+    cuts.windows(2).map(|w| simpson(w[0], w[1])).sum()
 }
 
 /// The proof of the error bound: the hardest pixels recomputed with doubled
@@ -580,6 +927,62 @@ fn reference_converges_under_tightening() {
     two.model = Model::Phong;
     two.material.shininess = 3.0;
     scenes.push(("two lights, phong n=3".into(), two));
+    // Point lights: a narrow highlight whose H varies over the pixel, close
+    // and grazing lights, the kink as a band and as a circle, a lobe near
+    // the LOBE_WIDE threshold (n·g²·h_N² ≈ 1 with g = 1 + G_L/λ ≈ 1.15 and
+    // 2 + G_L ≈ 2.3), a light 0.002 above the surface (N·L varies on a
+    // quarter of a pixel), and a directional and a point light together.
+    let p223 = Vec3::new(2.0, 2.0, 3.0);
+    let close = Vec3::new(0.0, 0.0, 1.5);
+    let graze = Vec3::new(3.0, 0.0, 0.2);
+    let hug = (1.002 * DVec3::new(0.3, 0.2, 0.9).normalize()).as_vec3();
+    scenes.extend([
+        (
+            "point blinn n=1e5 (2,2,3)".into(),
+            point_scene(Model::BlinnPhong, 0.0, 0.0, 1.0, 1e5, p223),
+        ),
+        (
+            "point phong n=1e5 close".into(),
+            point_scene(Model::Phong, 0.0, 0.0, 1.0, 1e5, close),
+        ),
+        (
+            "point phong n=1e5 grazing".into(),
+            point_scene(Model::Phong, 0.0, 0.0, 1.0, 1e5, graze),
+        ),
+        (
+            "point blinn n=10 kd=1 grazing".into(),
+            point_scene(Model::BlinnPhong, 0.0, 1.0, 1.0, 10.0, graze),
+        ),
+        (
+            "point phong n=1 (2,2,3)".into(),
+            point_scene(Model::Phong, 0.0, 0.0, 1.0, 1.0, p223),
+        ),
+        (
+            "point phong n=3 close".into(),
+            point_scene(Model::Phong, 0.0, 0.0, 1.0, 3.0, close),
+        ),
+        (
+            "point lambert close".into(),
+            point_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, close),
+        ),
+        (
+            "point blinn n=4500 (2,2,3)".into(),
+            point_scene(Model::BlinnPhong, 0.0, 0.0, 1.0, 4500.0, p223),
+        ),
+        (
+            "point phong n=1100 (2,2,3)".into(),
+            point_scene(Model::Phong, 0.0, 0.0, 1.0, 1100.0, p223),
+        ),
+        (
+            "point blinn n=1000 kd=1 hugging".into(),
+            point_scene(Model::BlinnPhong, 0.0, 1.0, 1.0, 1000.0, hug),
+        ),
+        ("mixed lights".into(), mixed_scene()),
+    ]);
+    let mut mixed_phong = mixed_scene();
+    mixed_phong.model = Model::Phong;
+    mixed_phong.material.shininess = 2.0;
+    scenes.push(("mixed lights, phong n=2".into(), mixed_phong));
 
     let tight_rule = Rule::gauss_legendre(Quality::TIGHT.order);
     let mut worst_all = 0.0f64;
@@ -610,17 +1013,7 @@ fn reference_converges_under_tightening() {
             }
         }
         // The hard pixels nearest each highlight peak all, the rest sampled.
-        let peaks: Vec<(f64, f64)> = scene
-            .lights
-            .iter()
-            .map(|l| {
-                let Light::Directional { direction, .. } = *l else {
-                    unreachable!()
-                };
-                let h = (direction.as_dvec3().normalize() + DVec3::Z).normalize();
-                (h.x, h.y)
-            })
-            .collect();
+        let peaks: Vec<(f64, f64)> = scene.lights.iter().map(highlight_peak).collect();
         let near_peak = |(i, j): (usize, usize)| {
             let (x, y) = reference::pixel_centre(i, j, SIZE, SIZE);
             peaks
@@ -681,6 +1074,40 @@ fn reference_converges_under_tightening() {
     );
 }
 
+/// Where a light's highlight peaks in the image, found without the
+/// reference: H for a directional light; for a point light the pixel centre
+/// of a 512² grid where |N − H(N)| is smallest (within a pixel of the mirror
+/// point; somewhere harmless when there is none).
+fn highlight_peak(light: &Light) -> (f64, f64) {
+    match *light {
+        Light::Directional { direction, .. } => {
+            let h = (direction.as_dvec3().normalize() + DVec3::Z).normalize();
+            (h.x, h.y)
+        }
+        Light::Point { position, .. } => {
+            let a = position.as_dvec3();
+            let m = 512;
+            let mut best = (f64::INFINITY, (0.0, 0.0));
+            for j in 0..m {
+                for i in 0..m {
+                    let (x, y) = reference::pixel_centre(i, j, m, m);
+                    let q = 1.0 - x * x - y * y;
+                    if q <= 0.0 {
+                        continue;
+                    }
+                    let nn = DVec3::new(x, y, q.sqrt());
+                    let h = ((a - nn).normalize() + DVec3::Z).normalize();
+                    let e = (nn - h).length();
+                    if e < best.0 {
+                        best = (e, (x, y));
+                    }
+                }
+            }
+            best.1
+        }
+    }
+}
+
 /// A check that shares nothing with the quadrature: a 2048² midpoint grid
 /// over a few hard pixels (silhouette, terminator, kink, narrow highlight).
 /// Its own error is O(jump/2048) at worst, so the bound here is loose; the
@@ -717,6 +1144,91 @@ fn reference_agrees_with_brute_force_sampling() {
             (243, 119),
         ),
     ];
+    // Point lights, at pixels found from the geometry: the terminator of the
+    // close light (the cap's edge, radius √5/3 in the image), with and
+    // without a specular jump; the highlight peaks (no code shared with the
+    // reference's peak finder); the kink as a band and as a circle (radius
+    // √(1 − z²), z = (1 + √19)/6 the root of 3z² − z − 1.5 = 0 in (0, 1));
+    // the point nearest a light 0.002 above the surface; and a pixel crossed
+    // by both terminators of the mixed scene.
+    let close = Vec3::new(0.0, 0.0, 1.5);
+    let p223 = Vec3::new(2.0, 2.0, 3.0);
+    let graze = Vec3::new(3.0, 0.0, 0.2);
+    let hug_dir = DVec3::new(0.3, 0.2, 0.9).normalize();
+    let hug = (1.002 * hug_dir).as_vec3();
+    let at = |x: f64, y: f64| {
+        (
+            ((x + 1.1) / 2.2 * SIZE as f64) as usize,
+            ((1.1 - y) / 2.2 * SIZE as f64) as usize,
+        )
+    };
+    let polar = |rho: f64, t: f64| at(rho * t.cos(), rho * t.sin());
+    let cap = 5f64.sqrt() / 3.0;
+    let kink_rho = {
+        let z = (1.0 + 19f64.sqrt()) / 6.0;
+        (1.0 - z * z).sqrt()
+    };
+    let peak_px = |p: Vec3| {
+        let (x, y) = highlight_peak(&Light::Point {
+            position: p,
+            color: Vec3::ONE,
+        });
+        at(x, y)
+    };
+    let phong_kink_223 = first_pixel(|c| {
+        let a = p223.as_dvec3();
+        let rv = |n: DVec3| {
+            let l = (a - n).normalize();
+            (2.0 * n.dot(l) * n - l).z
+        };
+        c.iter().all(|n| n.dot(a) > 1.0)
+            && c.iter().any(|&n| rv(n) > 0.0)
+            && c.iter().any(|&n| rv(n) < 0.0)
+    });
+    let mixed = mixed_scene();
+    let mixed_cross = first_pixel(|c| {
+        let planes = [
+            (DVec3::ONE.normalize(), 0.0),
+            (DVec3::new(-2.0, 1.0, 3.0), 1.0),
+        ];
+        planes
+            .iter()
+            .all(|&(a, b)| c.iter().any(|n| n.dot(a) > b) && c.iter().any(|n| n.dot(a) < b))
+    });
+    let checks: Vec<(Scene, (usize, usize))> = checks
+        .into_iter()
+        .chain([
+            (
+                point_scene(Model::Lambert, 0.3, 1.0, 0.0, 1.0, close),
+                polar(cap, 0.7),
+            ),
+            (
+                point_scene(Model::BlinnPhong, 0.0, 0.0, 1.0, 10.0, close),
+                polar(cap, 2.5),
+            ),
+            (
+                point_scene(Model::BlinnPhong, 0.0, 0.0, 1.0, 1e5, p223),
+                peak_px(p223),
+            ),
+            (
+                point_scene(Model::Phong, 0.0, 0.0, 1.0, 1e5, graze),
+                peak_px(graze),
+            ),
+            (
+                point_scene(Model::Phong, 0.0, 0.0, 1.0, 1.0, p223),
+                phong_kink_223,
+            ),
+            (
+                point_scene(Model::Phong, 0.0, 0.0, 1.0, 3.0, close),
+                polar(kink_rho, 4.0),
+            ),
+            (
+                point_scene(Model::BlinnPhong, 0.0, 1.0, 1.0, 1000.0, hug),
+                at(hug_dir.x, hug_dir.y),
+            ),
+            (mixed, mixed_cross),
+        ])
+        .collect();
     use rayon::prelude::*;
     let results: Vec<String> = checks
         .par_iter()
@@ -737,13 +1249,52 @@ fn reference_agrees_with_brute_force_sampling() {
             let brute = acc.get() / (m * m) as f64;
             let d = (brute - q.value[0]).abs();
             eprintln!(
-                "brute force ({i}, {j}) {:?}: quadrature {:.12}, 2048² grid {brute:.12}, diff {d:.1e}",
-                scene.model, q.value[0]
+                "brute force ({i}, {j}) {:?} {} {:?}: quadrature {:.12}, 2048² grid {brute:.12}, diff {d:.1e}",
+                scene.model,
+                describe_lights(scene),
+                q.class,
+                q.value[0]
             );
             (d > 5e-6).then(|| format!("({i}, {j}): {} vs {brute}", q.value[0]))
         })
         .collect();
     assert!(results.is_empty(), "{}", results.join("\n"));
+}
+
+/// The first pixel, in reading order, that lies inside the disk and whose
+/// four corner normals satisfy `pred`.
+fn first_pixel(pred: impl Fn(&[DVec3; 4]) -> bool) -> (usize, usize) {
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let (x0, x1, y0, y1) = reference::pixel_rect(i, j, SIZE, SIZE);
+            let corner = |x: f64, y: f64| {
+                let q = 1.0 - x * x - y * y;
+                (q > 0.0).then(|| DVec3::new(x, y, q.sqrt()))
+            };
+            if let (Some(a), Some(b), Some(c), Some(d)) = (
+                corner(x0, y0),
+                corner(x1, y0),
+                corner(x0, y1),
+                corner(x1, y1),
+            ) && pred(&[a, b, c, d])
+            {
+                return (i, j);
+            }
+        }
+    }
+    panic!("no pixel satisfies the predicate");
+}
+
+fn describe_lights(scene: &Scene) -> String {
+    scene
+        .lights
+        .iter()
+        .map(|l| match *l {
+            Light::Directional { direction, .. } => format!("L={direction}"),
+            Light::Point { position, .. } => format!("P={position}"),
+        })
+        .collect::<Vec<_>>()
+        .join("+")
 }
 
 /// Neumaier's compensated sum: totals over 65536 pixels without the ~1e-12
@@ -786,6 +1337,10 @@ fn reference_centre_samples_are_well_posed() {
         .chain(specular_cases(Model::Phong))
         .chain(specular_cases(Model::BlinnPhong))
         .chain(combined_cases())
+        .chain(point_lambert_cases())
+        .chain(point_specular_cases(Model::Phong))
+        .chain(point_specular_cases(Model::BlinnPhong))
+        .chain(mixed_cases())
     {
         let r = Reference::new(&case.scene);
         let near = r.centre_near_discontinuities(SIZE, SIZE, 1e-6);
@@ -843,6 +1398,29 @@ fn light_dir() -> impl Strategy<Value = Vec3> {
     ]
 }
 
+/// Point-light distances from the centre: general, just above the surface,
+/// and the edge cases at the centre, inside, on the surface and far away.
+fn light_distance() -> impl Strategy<Value = f32> {
+    prop_oneof![
+        4 => (0.0f64..=1.0).prop_map(|t| 10f64.powf(t) as f32),
+        2 => (-4.0f64..=-1.0).prop_map(|e| (1.0 + 10f64.powf(e)) as f32),
+        1 => prop::sample::select(vec![0.0f32, 0.5, 1.0, 1e3]),
+    ]
+}
+
+/// Directional lights, and point lights in every direction (behind, grazing,
+/// close) at the distances above.
+fn light() -> impl Strategy<Value = Light> {
+    prop_oneof![
+        3 => (light_dir(), colour())
+            .prop_map(|(d, c)| Light::directional(d, c).expect("non-zero direction")),
+        2 => (light_dir(), light_distance(), colour()).prop_map(|(d, r, c)| Light::Point {
+            position: d * r,
+            color: c,
+        }),
+    ]
+}
+
 fn colour() -> impl Strategy<Value = Vec3> {
     (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0).prop_map(|(r, g, b)| Vec3::new(r, g, b))
 }
@@ -868,7 +1446,7 @@ fn any_scene() -> impl Strategy<Value = Scene> {
             Just(Model::Phong),
             Just(Model::BlinnPhong)
         ],
-        prop::collection::vec((light_dir(), colour()), 1..=3),
+        prop::collection::vec(light(), 1..=3),
         colour(),
         colour(),
     )
@@ -884,10 +1462,7 @@ fn any_scene() -> impl Strategy<Value = Scene> {
                     specular_color: sc,
                 },
                 model,
-                lights: lights
-                    .into_iter()
-                    .map(|(d, c)| Light::directional(d, c).expect("non-zero direction"))
-                    .collect(),
+                lights,
                 ambient_light: ia,
                 background: bg,
             },
