@@ -44,8 +44,8 @@ const GL_W: [f64; 5] = [
 
 /// Order 4 (exact for degree 7), for pixels away from highlights narrower
 /// than [`GL5_LOBE_PIXELS`] and more than two pixels from the rim: measured
-/// on the accuracy suite, every case's worst error stayed what it was with
-/// order 5 everywhere, for 10 % fewer samples in all (512², default scene).
+/// on the accuracy suite, the largest errors stayed what they were with
+/// order 5 everywhere, for 6 % fewer samples in all (512², default scene).
 /// Next to a lobe order 4 left errors of 6e-5, at the rim 2e-5: not there.
 const GL4_T: [f64; 4] = [
     0.069_431_844_202_973_7,
