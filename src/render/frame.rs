@@ -206,19 +206,63 @@ impl Frame {
     }
 }
 
-/// The point of the unit sphere where N = H for a point light at `p`, by
-/// fixed-point iteration N ← normalize(normalize(p − N) + V); `None` when it
-/// does not settle (the light inside the sphere, or behind it).
+/// The point of the visible hemisphere where N = H for a point light at `p`:
+/// the residual H(N) − N is driven to zero by damped Newton steps in the
+/// image coordinates (x, y) of N, from the better of two guesses: the point
+/// nearest the light (right for a close light) and the bisector of its
+/// direction and V (right for a far one). Plain fixed-point iteration
+/// N ← normalize(normalize(p − N) + V) is not used: for a close light it
+/// oscillates away. `None` when there is no such point (the light inside
+/// the sphere, or behind it).
 fn point_light_peak(p: DVec3) -> Option<DVec3> {
     let v = VIEW.as_dvec3();
-    let mut n = (p.normalize_or_zero() + v).try_normalize()?;
-    for _ in 0..64 {
-        let l = (p - n).try_normalize()?;
-        let next = (l + v).try_normalize()?;
-        if (next - n).length() < 1e-13 {
-            return Some(next);
+    let normal = |x: f64, y: f64| {
+        let z2 = 1.0 - x * x - y * y;
+        (z2 > 0.0).then(|| DVec3::new(x, y, z2.sqrt()))
+    };
+    let residual = |x: f64, y: f64| {
+        let n = normal(x, y)?;
+        let h = ((p - n).try_normalize()? + v).try_normalize()?;
+        Some((h.x - x, h.y - y))
+    };
+    let size = |(rx, ry): (f64, f64)| rx.hypot(ry);
+    let dir = p.try_normalize()?;
+    let guesses = [dir, (dir + v).normalize_or_zero()];
+    let (mut x, mut y, mut r) = guesses
+        .iter()
+        .filter_map(|g| Some((g.x, g.y, residual(g.x, g.y)?)))
+        .min_by(|a, b| size(a.2).total_cmp(&size(b.2)))?;
+    for _ in 0..100 {
+        if size(r) < 1e-14 {
+            return normal(x, y);
         }
-        n = next;
+        // The Jacobian by central differences.
+        let e = 1e-7;
+        let (ax, ay) = residual(x + e, y)?;
+        let (bx, by) = residual(x - e, y)?;
+        let (cx, cy) = residual(x, y + e)?;
+        let (dx, dy) = residual(x, y - e)?;
+        let (j00, j10) = ((ax - bx) / (2.0 * e), (ay - by) / (2.0 * e));
+        let (j01, j11) = ((cx - dx) / (2.0 * e), (cy - dy) / (2.0 * e));
+        let det = j00 * j11 - j01 * j10;
+        if det.is_nan() || det.abs() <= 1e-300 {
+            return None;
+        }
+        let (sx, sy) = ((j11 * r.0 - j01 * r.1) / det, (j00 * r.1 - j10 * r.0) / det);
+        // Halve the step until the residual shrinks (and N stays visible).
+        let mut t = 1.0;
+        loop {
+            let (nx, ny) = (x - t * sx, y - t * sy);
+            if let Some(nr) = residual(nx, ny).filter(|nr| size(*nr) < size(r)) {
+                (x, y, r) = (nx, ny, nr);
+                break;
+            }
+            t *= 0.5;
+            if t < 1e-12 {
+                // No descent left: accept only a residual at rounding level.
+                return (size(r) < 1e-10).then(|| normal(x, y)).flatten();
+            }
+        }
     }
     None
 }
@@ -255,5 +299,30 @@ fn lobe_bounds(model: Model, n: f64, c2: f64, cull: f64, h: DVec3, kind: &FrameL
         cull_radius,
         sigma,
         sigma_min,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_light_peaks_are_where_n_equals_h() {
+        for p in [
+            DVec3::new(2.0, 2.0, 3.0),
+            DVec3::new(0.0, 0.0, 1.5),
+            DVec3::new(0.3, 0.2, 1.05),
+            DVec3::new(3.0, 0.0, 0.2),
+            DVec3::new(-1.0, 4.0, 0.5),
+        ] {
+            let n = point_light_peak(p).unwrap_or_else(|| panic!("no peak for {p}"));
+            let h = ((p - n).normalize() + DVec3::Z).normalize();
+            assert!((h - n).length() < 1e-12, "{p}: N {n}, H {h}");
+            assert!((n.length() - 1.0).abs() < 1e-12 && n.z > 0.0);
+        }
+        assert!(
+            point_light_peak(DVec3::new(0.0, 0.0, 0.5)).is_none(),
+            "inside the sphere"
+        );
     }
 }
