@@ -25,12 +25,9 @@ pub(crate) struct Batch {
 }
 
 impl Batch {
-    pub fn len(&self) -> usize {
-        self.nx.len()
-    }
-
-    pub fn clear(&mut self) {
-        for v in [
+    /// Every per-point column, for operations on all of them alike.
+    fn columns(&mut self) -> [&mut Vec<f32>; 7] {
+        [
             &mut self.nx,
             &mut self.ny,
             &mut self.nz,
@@ -38,7 +35,15 @@ impl Batch {
             &mut self.r,
             &mut self.g,
             &mut self.b,
-        ] {
+        ]
+    }
+
+    pub fn len(&self) -> usize {
+        self.nx.len()
+    }
+
+    pub fn clear(&mut self) {
+        for v in self.columns() {
             v.clear();
         }
         self.spec_ranges.clear();
@@ -65,15 +70,7 @@ impl Batch {
 
     /// Makes room for `n` more points without reallocating.
     pub fn reserve(&mut self, n: usize) {
-        for v in [
-            &mut self.nx,
-            &mut self.ny,
-            &mut self.nz,
-            &mut self.inside,
-            &mut self.r,
-            &mut self.g,
-            &mut self.b,
-        ] {
+        for v in self.columns() {
             v.reserve(n);
         }
     }

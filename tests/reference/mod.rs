@@ -866,22 +866,29 @@ impl KinkCurve {
             for m in 1..=KINK_SAMPLES {
                 let cur = x(kink_t(m));
                 if (prev < 0.0) != (cur < 0.0) {
-                    let (mut a, mut b) = (kink_t(m - 1), kink_t(m));
-                    let a_neg = prev < 0.0;
-                    for _ in 0..80 {
-                        let c = 0.5 * (a + b);
-                        if (x(c) < 0.0) == a_neg {
-                            a = c;
-                        } else {
-                            b = c;
-                        }
-                    }
-                    out.push(p(0.5 * (a + b)).y);
+                    out.push(p(bisect(&x, kink_t(m - 1), kink_t(m), prev < 0.0)).y);
                 }
                 prev = cur;
             }
         }
     }
+}
+
+/// A root of `f` in [a, b], where f(a) < 0 exactly when `a_neg`: bisected
+/// until the midpoint no longer lies strictly between the ends (f64 limit).
+fn bisect(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, a_neg: bool) -> f64 {
+    for _ in 0..80 {
+        let mid = 0.5 * (a + b);
+        if mid <= a.min(b) || mid >= a.max(b) {
+            break;
+        }
+        if (f(mid) < 0.0) == a_neg {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    0.5 * (a + b)
 }
 
 const KINK_SAMPLES: usize = 720;
@@ -1674,20 +1681,7 @@ impl Reference {
         for k in 1..=m {
             let cur = f(at(k));
             if (prev < 0.0) != (cur < 0.0) {
-                let (mut lo, mut hi) = (at(k - 1), at(k));
-                let lo_neg = prev < 0.0;
-                for _ in 0..80 {
-                    let mid = 0.5 * (lo + hi);
-                    if !(mid > lo && mid < hi) {
-                        break;
-                    }
-                    if (f(mid) < 0.0) == lo_neg {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                pts.push(0.5 * (lo + hi));
+                pts.push(bisect(&f, at(k - 1), at(k), prev < 0.0));
             }
             prev = cur;
         }
