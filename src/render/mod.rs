@@ -1,6 +1,7 @@
 //! From a scene to a linear film: the lab-sphere renderer.
 
 mod adaptive;
+pub mod camera;
 mod film;
 mod frame;
 mod kernel;
