@@ -110,6 +110,7 @@ fn white_scene_lit(model: Model, ka: f32, kd: f32, ks: f32, n: f32, light: Light
         lights: vec![light],
         ambient_light: Vec3::ONE,
         background: Vec3::ZERO,
+        ..Scene::default()
     }
 }
 
@@ -198,6 +199,7 @@ fn mixed_scene() -> Scene {
         ],
         ambient_light: Vec3::ONE,
         background: Vec3::splat(0.2),
+        ..Scene::default()
     }
 }
 
@@ -1084,6 +1086,7 @@ fn highlight_peak(light: &Light) -> (f64, f64) {
             let h = (direction.as_dvec3().normalize() + DVec3::Z).normalize();
             (h.x, h.y)
         }
+        Light::Spot { .. } => unreachable!("the lab-sphere cases have no spot lights"),
         Light::Point { position, .. } => {
             let a = position.as_dvec3();
             let m = 512;
@@ -1292,6 +1295,7 @@ fn describe_lights(scene: &Scene) -> String {
         .map(|l| match *l {
             Light::Directional { direction, .. } => format!("L={direction}"),
             Light::Point { position, .. } => format!("P={position}"),
+            Light::Spot { position, .. } => format!("S={position}"),
         })
         .collect::<Vec<_>>()
         .join("+")
@@ -1465,6 +1469,7 @@ fn any_scene() -> impl Strategy<Value = Scene> {
                 lights,
                 ambient_light: ia,
                 background: bg,
+                ..Scene::default()
             },
         )
 }

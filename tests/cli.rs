@@ -521,3 +521,136 @@ fn negative_values_need_no_equals_sign() {
         ],
     );
 }
+
+// ---------------------------------------------------------------------------
+// The toolbox's flags
+// ---------------------------------------------------------------------------
+
+fn film(dir: &Path, args: &[&str]) -> Film {
+    Film::from_pfm(&pfm(dir, args)).expect("a PFM")
+}
+
+#[test]
+fn light_specs_match_their_shorthands() {
+    let dir = tempdir();
+    let short = pfm(dir.path(), &["--light-dir", "1,1,1", "--size", "32"]);
+    let spec = pfm(dir.path(), &["--light", "dir:1,1,1", "--size", "32"]);
+    assert!(short == spec);
+    // Mixed: --light-dir lights first, then --light specs; `@` colours a spec.
+    let mixed = film(
+        dir.path(),
+        &[
+            "--light-dir",
+            "-1,0,1",
+            "--light",
+            "dir:1,0,1@0,0,1",
+            "--size",
+            "32",
+        ],
+    );
+    let [r_left, _, b_left] = mixed.get(4, 16);
+    let [r_right, _, b_right] = mixed.get(27, 16);
+    assert!(
+        r_left > r_right && b_right > b_left,
+        "white left, blue right"
+    );
+}
+
+#[test]
+fn point_and_spot_specs_render() {
+    let dir = tempdir();
+    let point = film(dir.path(), &["--light", "point:0,0,3", "--size", "32"]);
+    let far = film(
+        dir.path(),
+        &["--light", "point:0,0,3", "--attenuation", "--size", "32"],
+    );
+    let (near_c, far_c) = (point.get(16, 16)[0], far.get(16, 16)[0]);
+    assert!(far_c < near_c / 2.0, "1/d² with d ≈ 2: {far_c} vs {near_c}");
+    // A narrow spot lights the middle of the sphere and not its rim.
+    let spot = film(
+        dir.path(),
+        &[
+            "--light",
+            "spot:0,0,3:0,0,-1:10",
+            "--ka",
+            "0",
+            "--size",
+            "32",
+        ],
+    );
+    assert!(spot.get(16, 16)[0] > 0.5);
+    assert_eq!(spot.get(4, 16)[0], 0.0);
+    let soft = film(
+        dir.path(),
+        &[
+            "--light",
+            "spot:0,0,3:0,0,-1:10:2:5@1,0.5,0.25",
+            "--size",
+            "32",
+        ],
+    );
+    let [r, g, b] = soft.get(16, 16);
+    assert!(r > g && g > b, "the spec's colour applies");
+}
+
+#[test]
+fn camera_scale_and_plane_flags_render() {
+    let dir = tempdir();
+    let base = pfm(dir.path(), &["--size", "32"]);
+    for args in [
+        &["--view", "30,60"][..],
+        &["--perspective", "40"],
+        &["--scale", "1,0.5,1"],
+        &["--scale", "1,0.5,1", "--normals", "model-matrix"],
+        &["--plane", "--view", "90,70"],
+        &["--earth", "172"],
+    ] {
+        let mut argv = args.to_vec();
+        argv.extend_from_slice(&["--size", "32"]);
+        let other = pfm(dir.path(), &argv);
+        assert!(other != base, "{args:?} changes the picture");
+    }
+    // The default view, spelled out, is the default.
+    let spelled = pfm(dir.path(), &["--view", "0,90", "--size", "32"]);
+    assert!(spelled == base);
+}
+
+#[test]
+fn help_documents_the_toolbox_flags() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["render", "--help"]);
+    for flag in [
+        "--light ",
+        "--attenuation",
+        "--view",
+        "--perspective",
+        "--scale",
+        "--normals",
+        "--plane",
+        "--earth",
+    ] {
+        assert!(r.stdout.contains(flag), "{flag} is missing");
+    }
+}
+
+bad! {
+    light_spec_unknown_kind: ["--light", "area:0,0,1", "--size", "16", "--out", "x.png"] => "--light", 2;
+    light_spec_no_kind: ["--light", "0,0,1", "--size", "16", "--out", "x.png"] => "--light", 2;
+    light_spec_zero_dir: ["--light", "dir:0,0,0", "--size", "16", "--out", "x.png"] => "--light", 2;
+    light_spec_bad_point: ["--light", "point:1,nan,0", "--size", "16", "--out", "x.png"] => "--light", 2;
+    light_spec_bad_colour: ["--light", "dir:0,0,1@1,1", "--size", "16", "--out", "x.png"] => "--light", 2;
+    spot_missing_angle: ["--light", "spot:0,0,3:0,0,-1", "--size", "16", "--out", "x.png"] => "--light", 2;
+    spot_angle_too_wide: ["--light", "spot:0,0,3:0,0,-1:181", "--size", "16", "--out", "x.png"] => "--light", 2;
+    spot_zero_axis: ["--light", "spot:0,0,3:0,0,0:20", "--size", "16", "--out", "x.png"] => "--light", 2;
+    spot_negative_exponent: ["--light", "spot:0,0,3:0,0,-1:20:-1", "--size", "16", "--out", "x.png"] => "--light", 2;
+    spot_inner_beyond_edge: ["--light", "spot:0,0,3:0,0,-1:20:0:25", "--size", "16", "--out", "x.png"] => "--light", 2;
+    view_one_number: ["--view", "30", "--size", "16", "--out", "x.png"] => "--view", 2;
+    view_nan: ["--view", "nan,30", "--size", "16", "--out", "x.png"] => "--view", 2;
+    perspective_zero: ["--perspective", "0", "--size", "16", "--out", "x.png"] => "--perspective", 2;
+    perspective_180: ["--perspective", "180", "--size", "16", "--out", "x.png"] => "--perspective", 2;
+    scale_zero: ["--scale", "1,0,1", "--size", "16", "--out", "x.png"] => "--scale", 2;
+    scale_huge: ["--scale", "1,1e7,1", "--size", "16", "--out", "x.png"] => "--scale", 2;
+    normals_unknown: ["--normals", "transpose", "--size", "16", "--out", "x.png"] => "--normals", 2;
+    earth_day_zero: ["--earth", "0", "--size", "16", "--out", "x.png"] => "--earth", 2;
+    earth_day_367: ["--earth", "367", "--size", "16", "--out", "x.png"] => "--earth", 2;
+}

@@ -140,7 +140,7 @@ impl KeyLight {
             .iter()
             .find_map(|light| match *light {
                 Light::Directional { direction, color } => Some((direction, color)),
-                Light::Point { .. } => None,
+                Light::Point { .. } | Light::Spot { .. } => None,
             })
             .unwrap_or((Vec3::Z, Vec3::ONE));
         let (az, el) = dir_to_az_el(direction);

@@ -10,8 +10,10 @@ mod timing;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, Parser, Subcommand};
 use parse::{Rgb, Size};
+use shadelab::render::camera::Camera;
 use shadelab::render::{
-    DEFAULT_TOLERANCE, Film, FilmError, FilmFormat, PixelMode, RenderSettings, Renderer, Scene,
+    DEFAULT_TOLERANCE, Film, FilmError, FilmFormat, NormalTransform, Object, PixelMode,
+    RenderSettings, Renderer, Scene,
 };
 use shadelab::{Light, Material, Model};
 use std::io::Write;
@@ -115,15 +117,72 @@ pub struct RenderArgs {
           help_heading = "Lights")]
     pub light_color: Vec<Rgb>,
 
+    /// A light of any kind, repeatable, mixed freely with --light-dir:
+    /// `dir:X,Y,Z` (toward the light), `point:X,Y,Z` (its position) or
+    /// `spot:X,Y,Z:DX,DY,DZ:HALF_ANGLE[:EXPONENT[:INNER]]` (position, cone
+    /// axis pointing away from the light, half-angle θ in degrees, falloff
+    /// exponent e, inner half-angle of a smooth edge), each optionally
+    /// followed by `@R,G,B`. A spot lights where w·d > cos θ.
+    #[arg(long, value_name = "SPEC", value_parser = parse::light_spec, allow_hyphen_values = true,
+          help_heading = "Lights")]
+    pub light: Vec<parse::LightSpec>,
+
+    /// Point and spot lights fall off as 1/d² with the distance d.
+    #[arg(long, help_heading = "Lights")]
+    pub attenuation: bool,
+
     /// Ambient light Ia, linear RGB.
     #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
           default_value_t = Rgb(Scene::default().ambient_light), help_heading = "Lights")]
     pub ambient: Rgb,
 
-    /// Radiance outside the sphere, linear RGB.
+    /// Radiance where nothing is hit, linear RGB.
     #[arg(long, value_name = "R,G,B", value_parser = parse::rgb, allow_hyphen_values = true,
           default_value_t = Rgb(Scene::default().background), help_heading = "Image")]
     pub background: Rgb,
+
+    /// Orbit the camera: azimuth and elevation in degrees of its direction
+    /// from the origin, the light's convention (0,90 = looking down -z, the
+    /// default; 90,30 = from the front, above). The image's up is +y.
+    #[arg(long, value_name = "AZ,EL", value_parser = parse::view, allow_hyphen_values = true,
+          help_heading = "Scene")]
+    pub view: Option<(f32, f32)>,
+
+    /// Perspective projection with this vertical field of view in degrees
+    /// (default: orthographic). The sphere keeps its framing; V then varies
+    /// per pixel.
+    #[arg(long, value_name = "FOV", value_parser = parse::fov, allow_hyphen_values = true,
+          help_heading = "Scene")]
+    pub perspective: Option<f32>,
+
+    /// Scale the sphere into an ellipsoid by the model matrix diag(SX,SY,SZ).
+    #[arg(long, value_name = "SX,SY,SZ", value_parser = parse::scale, allow_hyphen_values = true,
+          help_heading = "Scene")]
+    pub scale: Option<glam::Vec3>,
+
+    /// How normals are transformed: inverse-transpose (the normal matrix,
+    /// right) or model-matrix (the mistake the lecture warns about).
+    #[arg(long, value_name = "HOW", value_parser = |s: &str| s.parse::<NormalTransform>(),
+          default_value = "inverse-transpose", help_heading = "Scene")]
+    pub normals: NormalTransform,
+
+    /// The ground plane y = -1 that the sphere stands on (it casts a shadow).
+    /// Widens the view to show it unless --extent is given.
+    #[arg(long, help_heading = "Scene")]
+    pub plane: bool,
+
+    /// Half the side of the square the image covers at the origin (default
+    /// 1.1, or 2.5 with --plane).
+    #[arg(long, value_name = "F", value_parser = parse::tolerance, allow_hyphen_values = true,
+          help_heading = "Scene")]
+    pub extent: Option<f32>,
+
+    /// Draw the sphere as the Earth on day N of the year (1 = 1 January): its
+    /// axis tilted 23.44 degrees, a graticule every 15 degrees with the
+    /// equator, tropics and polar circles marked. Without a light flag the
+    /// sun shines from the left.
+    #[arg(long, value_name = "N", value_parser = parse::day, help_heading = "Scene")]
+    pub earth: Option<u32>,
 
     /// Image size in pixels: W for a square, or WxH; each side 1 to 16384.
     #[arg(long, value_name = "W|WxH", value_parser = parse::size, allow_hyphen_values = true,
@@ -233,9 +292,16 @@ pub fn lights(args: &RenderArgs) -> Result<Vec<Light>, CliError> {
             .zip(el)
             .map(|(&a, &e)| Light::from_az_el(a, e, glam::Vec3::ONE))
             .collect()
+    } else if args.light.is_empty() {
+        if args.earth.is_some() {
+            vec![Light::from_az_el(180.0, 15.0, glam::Vec3::ONE)]
+        } else {
+            Scene::default().lights
+        }
     } else {
-        Scene::default().lights
+        Vec::new()
     };
+    lights.extend(args.light.iter().map(|spec| spec.light));
     match args.light_color.as_slice() {
         [] => {}
         [one] => lights.iter_mut().for_each(|l| l.set_color(one.0)),
@@ -255,6 +321,13 @@ pub fn lights(args: &RenderArgs) -> Result<Vec<Light>, CliError> {
                 lights.len(),
                 many.len()
             ));
+        }
+    }
+    // A spec's own `@R,G,B` has the last word.
+    let first_spec = lights.len() - args.light.len();
+    for (l, spec) in lights[first_spec..].iter_mut().zip(&args.light) {
+        if let Some(c) = spec.color {
+            l.set_color(c);
         }
     }
     Ok(lights)
@@ -277,6 +350,24 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
         lights: lights(args)?,
         ambient_light: args.ambient.0,
         background: args.background.0,
+        camera: Camera {
+            view_az: args.view.map_or(Camera::default().view_az, |v| v.0),
+            view_el: args.view.map_or(Camera::default().view_el, |v| v.1),
+            fov_deg: args.perspective,
+            extent: args.extent.unwrap_or(if args.plane {
+                2.5
+            } else {
+                Camera::default().extent
+            }),
+        },
+        object: Object {
+            scale: args.scale.unwrap_or(glam::Vec3::ONE),
+            normals: args.normals,
+            earth_day: args.earth,
+            ..Object::default()
+        },
+        plane: args.plane,
+        attenuation: args.attenuation,
     };
     let settings = RenderSettings {
         width: args.size.width,

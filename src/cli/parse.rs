@@ -186,6 +186,150 @@ pub fn size(s: &str) -> Result<Size, String> {
     .ok_or_else(err)
 }
 
+/// One `--light SPEC`: `dir:X,Y,Z`, `point:X,Y,Z` or
+/// `spot:X,Y,Z:DX,DY,DZ:HALF_ANGLE_DEG[:EXPONENT[:INNER_DEG]]`, each
+/// optionally followed by `@R,G,B`. The light's colour is `None` when no `@`
+/// part is given (then `--light-color`, or white, applies).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightSpec {
+    pub light: shadelab::Light,
+    pub color: Option<Vec3>,
+}
+
+impl fmt::Display for LightSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}", self.light)
+    }
+}
+
+const LIGHT_FORMS: &str = "dir:X,Y,Z, point:X,Y,Z or spot:X,Y,Z:DX,DY,DZ:HALF_ANGLE[:EXPONENT[:INNER]], optionally followed by @R,G,B";
+
+pub fn light_spec(s: &str) -> Result<LightSpec, String> {
+    use shadelab::Light;
+    let (body, color) = match s.split_once('@') {
+        Some((b, c)) => (b, Some(rgb(c).map_err(|e| format!("after '@': {e}"))?.0)),
+        None => (s, None),
+    };
+    let expected = || format!("expected {LIGHT_FORMS}, got '{}'", shown(s));
+    let (kind, rest) = body.split_once(':').ok_or_else(expected)?;
+    let point = |t: &str, what: &str| {
+        three(t)
+            .map(|p| DVec3::from_array(p).as_vec3())
+            .filter(|p| p.is_finite())
+            .ok_or_else(|| {
+                format!(
+                    "expected the {what} as X,Y,Z of three finite numbers, got '{}' in '{}'",
+                    shown(t),
+                    shown(s)
+                )
+            })
+    };
+    let light = match kind.trim() {
+        "dir" => Light::Directional {
+            direction: direction(rest)?,
+            color: Vec3::ONE,
+        },
+        "point" => Light::Point {
+            position: point(rest, "position")?,
+            color: Vec3::ONE,
+        },
+        "spot" => {
+            let parts: Vec<&str> = rest.split(':').collect();
+            if !(3..=5).contains(&parts.len()) {
+                return Err(expected());
+            }
+            let position = point(parts[0], "position")?;
+            let axis = direction(parts[1]).map_err(|e| format!("spot axis: {e}"))?;
+            let angle = |t: &str, what: &str, max: f32| {
+                finite_f32(t)
+                    .filter(|v| (0.0..=max).contains(v))
+                    .ok_or_else(|| {
+                        format!(
+                            "expected the {what} in degrees from 0 to {max}, got '{}' in '{}'",
+                            shown(t),
+                            shown(s)
+                        )
+                    })
+            };
+            let half = angle(parts[2], "half-angle", 180.0)?;
+            let exponent = parts
+                .get(3)
+                .map(|t| shininess(t).map_err(|e| format!("spot exponent: {e}")))
+                .transpose()?
+                .unwrap_or(0.0);
+            let inner = parts
+                .get(4)
+                .map(|t| angle(t, "inner half-angle", half))
+                .transpose()?;
+            Light::Spot {
+                position,
+                direction: axis,
+                half_angle_deg: half,
+                exponent,
+                inner_deg: inner,
+                color: Vec3::ONE,
+            }
+        }
+        _ => return Err(expected()),
+    };
+    Ok(LightSpec { light, color })
+}
+
+/// `--view AZ,EL`: two finite angles in degrees.
+pub fn view(s: &str) -> Result<(f32, f32), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if let [a, e] = parts.as_slice()
+        && let (Some(a), Some(e)) = (finite_f32(a), finite_f32(e))
+    {
+        return Ok((a, e));
+    }
+    Err(format!(
+        "expected AZ,EL, two comma-separated angles in degrees, got '{}'",
+        shown(s)
+    ))
+}
+
+/// `--perspective FOV`: the vertical field of view, strictly between 0 and
+/// 180 degrees.
+pub fn fov(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|v| *v > 0.0 && *v < 180.0)
+        .ok_or_else(|| {
+            format!(
+                "expected a field of view in degrees, greater than 0 and less than 180, got '{}'",
+                shown(s)
+            )
+        })
+}
+
+/// `--scale SX,SY,SZ`: three factors from 1e-6 to 1e6.
+pub fn scale(s: &str) -> Result<Vec3, String> {
+    let max = shadelab::render::MAX_SCALE;
+    three(s)
+        .map(|c| DVec3::from_array(c).as_vec3())
+        .filter(|c| c.to_array().iter().all(|v| (1.0 / max..=max).contains(v)))
+        .ok_or_else(|| {
+            format!(
+                "expected SX,SY,SZ, three scale factors from 1e-6 to 1e6, got '{}'",
+                shown(s)
+            )
+        })
+}
+
+/// A day of the year, 1 (1 January) to 366.
+pub fn day(s: &str) -> Result<u32, String> {
+    s.trim()
+        .parse::<u32>()
+        .ok()
+        .filter(|d| (1..=366).contains(d))
+        .ok_or_else(|| {
+            format!(
+                "expected a day of the year from 1 (1 January) to 366, got '{}'",
+                shown(s)
+            )
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

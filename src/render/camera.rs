@@ -193,7 +193,7 @@ impl CameraFrame {
     pub fn project(&self, p: DVec3) -> Option<Projected> {
         let rel = p - self.eye();
         let depth = -rel.dot(self.back);
-        if !(depth > 0.0) {
+        if depth.is_nan() || depth <= 0.0 {
             return None;
         }
         let (x, y) = if self.perspective {

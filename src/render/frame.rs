@@ -147,7 +147,8 @@ impl Frame {
                         c2,
                     )
                 }
-                Light::Point { position, .. } => {
+                // Spot scenes go to the toolbox renderer (see `Scene::is_lab_sphere`).
+                Light::Point { position, .. } | Light::Spot { position, .. } => {
                     let peak = point_light_peak(position.as_dvec3());
                     let c2 = peak.map_or(0.0, |n| {
                         let l = (position.as_dvec3() - n).normalize();

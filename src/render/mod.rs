@@ -4,18 +4,24 @@ mod adaptive;
 pub mod camera;
 mod film;
 mod frame;
+mod geometry;
 mod kernel;
 mod naive;
 mod renderer;
 mod scene;
 mod settings;
+mod toolbox;
 pub mod view;
 
 pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
+pub use geometry::{
+    BumpSpec, MAX_SCALE, MeshShading, MeshSpec, NormalMapSpec, NormalTransform, Object, PLANE_Y,
+};
 pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
+pub use toolbox::{PLANE_MATERIAL, REFINE_SPREAD};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
 /// for tests and the command line.

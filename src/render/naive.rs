@@ -23,6 +23,10 @@ fn naive_radiance(scene: &Scene, x: f32, y: f32) -> Vec3 {
         let (l, color) = match *light {
             Light::Directional { direction, color } => (direction, color),
             Light::Point { position, color } => ((position - n).normalize_or_zero(), color),
+            Light::Spot { .. } => match light.sample(n) {
+                Some(s) => (s.wi, s.radiance),
+                None => continue,
+            },
         };
         let lambertian = n.dot(l).max(0.0);
         let mut specular = 0.0;

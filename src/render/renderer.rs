@@ -106,6 +106,9 @@ impl Renderer {
     ) -> RenderStats {
         let (w, h) = (settings.width, settings.height);
         film.resize(w, h);
+        if !scene.is_lab_sphere() {
+            return super::toolbox::render_into(scene, settings, film);
+        }
         let current =
             self.prepared_valid && self.prepared.0 == *scene && self.prepared.1 == *settings;
         if !current {

@@ -1,14 +1,20 @@
 //! The scene: what is lit, by what, and how it is seen.
 
+use super::camera::Camera;
+use super::geometry::Object;
 use crate::shade::{Light, Material, Model};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-/// The lab sphere and its lighting.
+/// The lab sphere, its lighting and how it is seen.
 ///
-/// The geometry is fixed for now (see the README's "Scene convention"): a
-/// unit sphere at the origin seen by an orthographic camera looking down −z,
-/// the image covering x, y ∈ [−1.1, 1.1], V = (0, 0, 1) everywhere.
+/// The default is the README's "Scene convention": a unit sphere at the
+/// origin seen by an orthographic camera looking down −z, the image covering
+/// x, y ∈ [−1.1, 1.1], V = (0, 0, 1) everywhere. That scene, with the
+/// lecture's models and directional or point lights, is rendered exactly by
+/// the lab-sphere renderer; everything else (another view, a spot light,
+/// the ground plane, an ellipsoid, a mesh, a bump map) by the toolbox
+/// renderer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Scene {
@@ -20,8 +26,16 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The ambient light Ia, linear RGB.
     pub ambient_light: Vec3,
-    /// Radiance outside the sphere, linear RGB.
+    /// Radiance where nothing is hit, linear RGB.
     pub background: Vec3,
+    /// How the scene is seen.
+    pub camera: Camera,
+    /// The object: the sphere under a model matrix, mesh and maps.
+    pub object: Object,
+    /// The ground plane y = −1 that the sphere stands on.
+    pub plane: bool,
+    /// Point and spot lights fall off as 1/d².
+    pub attenuation: bool,
 }
 
 impl Default for Scene {
@@ -34,6 +48,10 @@ impl Default for Scene {
             lights: vec![Light::from_az_el(135.0, 45.0, Vec3::ONE)],
             ambient_light: Vec3::ONE,
             background: Vec3::ZERO,
+            camera: Camera::default(),
+            object: Object::default(),
+            plane: false,
+            attenuation: false,
         }
     }
 }
@@ -43,6 +61,8 @@ impl Scene {
     /// offending part.
     pub fn validate(&self) -> Result<(), String> {
         self.material.validate()?;
+        self.camera.validate()?;
+        self.object.validate()?;
         for (k, light) in self.lights.iter().enumerate() {
             light
                 .validate()
@@ -57,5 +77,20 @@ impl Scene {
             }
         }
         Ok(())
+    }
+
+    /// Whether the exact lab-sphere renderer draws this scene: the lab view
+    /// of the plain unit sphere, no plane, the lecture's models, directional
+    /// or unattenuated point lights.
+    #[must_use]
+    pub fn is_lab_sphere(&self) -> bool {
+        self.camera.is_lab_view()
+            && self.object.is_plain_sphere()
+            && !self.plane
+            && !self.attenuation
+            && self
+                .lights
+                .iter()
+                .all(|l| matches!(l, Light::Directional { .. } | Light::Point { .. }))
     }
 }

@@ -23,4 +23,4 @@ pub use light::{Light, LightSample, az_el_to_dir, dir_to_az_el};
 pub use material::{MAX_SHININESS, Material};
 pub use model::Model;
 pub use phong::phong;
-pub use radiance::{ShadingPoint, radiance};
+pub use radiance::{ShadingPoint, light_factors, radiance};

@@ -59,7 +59,7 @@ pub fn radiance(
         // H is a per-frame constant for a directional light: correctly rounded.
         let hv = match light {
             Light::Directional { .. } => HalfVector::new(sample.wi, point.v),
-            Light::Point { .. } => HalfVector::new_f32(sample.wi, point.v),
+            Light::Point { .. } | Light::Spot { .. } => HalfVector::new_f32(sample.wi, point.v),
         };
         let (d, s) = light_factors(model, material.shininess, point.n, sample.wi, &hv);
         lo += sample.radiance

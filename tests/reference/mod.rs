@@ -960,6 +960,9 @@ impl Reference {
                 let spec_on = scene.model != Model::Lambert && specular.iter().any(|&c| c != 0.0);
                 let small_n_phong = spec_on && scene.model == Model::Phong && n > 0.0 && n < 8.0;
                 match *light {
+                    Light::Spot { .. } => {
+                        unreachable!("the lab-sphere reference has no spot lights")
+                    }
                     Light::Directional { direction, .. } => {
                         let l = direction.as_dvec3().normalize();
                         let s = l + V;

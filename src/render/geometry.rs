@@ -1,0 +1,308 @@
+//! What the toolbox renderer draws: the lab sphere scaled into an ellipsoid
+//! (optionally as a triangle mesh, bump- or normal-mapped), and the ground
+//! plane it stands on.
+
+use crate::shade::MAX_SHININESS;
+use glam::{DVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+use super::camera::Ray;
+
+/// The height of the ground plane: the unit sphere stands on it.
+pub const PLANE_Y: f64 = -1.0;
+
+/// Largest accepted scale factor (and the reciprocal of the smallest).
+pub const MAX_SCALE: f32 = 1e6;
+
+/// How normals follow the model matrix M = diag(sx, sy, sz).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum NormalTransform {
+    /// The normal matrix (M⁻¹)ᵀ: normals stay perpendicular to the surface.
+    #[default]
+    InverseTranspose,
+    /// M itself, the mistake the lecture's WebGL listing warns about: under
+    /// non-uniform scale the "normals" lean away from the true ones.
+    ModelMatrix,
+}
+
+impl NormalTransform {
+    /// The command-line spelling.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalTransform::InverseTranspose => "inverse-transpose",
+            NormalTransform::ModelMatrix => "model-matrix",
+        }
+    }
+}
+
+impl std::str::FromStr for NormalTransform {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [
+            NormalTransform::InverseTranspose,
+            NormalTransform::ModelMatrix,
+        ]
+        .into_iter()
+        .find(|t| t.name() == s)
+        .ok_or_else(|| format!("expected inverse-transpose or model-matrix, got '{s}'"))
+    }
+}
+
+/// Which normal a mesh is shaded with (the lecture's "which normal?").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MeshShading {
+    /// One face normal per triangle.
+    Flat,
+    /// Lighting at the vertices, the colour interpolated.
+    Gouraud,
+    /// The vertex normal interpolated, lighting per pixel.
+    #[default]
+    Phong,
+}
+
+impl MeshShading {
+    pub const ALL: [MeshShading; 3] = [MeshShading::Flat, MeshShading::Gouraud, MeshShading::Phong];
+
+    /// The command-line spelling.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            MeshShading::Flat => "flat",
+            MeshShading::Gouraud => "gouraud",
+            MeshShading::Phong => "phong",
+        }
+    }
+}
+
+impl std::str::FromStr for MeshShading {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        MeshShading::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("expected flat, gouraud or phong, got '{s}'"))
+    }
+}
+
+/// A tessellated sphere in place of the exact one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshSpec {
+    /// `uv:N` or `ico:N`.
+    pub mesh: String,
+    #[serde(default)]
+    pub shading: MeshShading,
+    /// Renormalise the interpolated normal (Phong shading); `false` shows
+    /// the darkening between vertices that skipping it causes.
+    #[serde(default = "yes")]
+    pub renormalize: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A height map that perturbs the normal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BumpSpec {
+    /// `bumps`, `ridges`, `noise`, or a PNG file under `assets/`.
+    pub source: String,
+    /// How far the height moves the surface, in object units.
+    pub strength: f32,
+}
+
+/// A tangent-space normal map read from a PNG.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NormalMapSpec {
+    /// A PNG file under `assets/` (or a path given on the command line).
+    pub file: String,
+    /// Green means −Y (DirectX) rather than +Y (OpenGL).
+    #[serde(default)]
+    pub y_down: bool,
+}
+
+/// The object: the unit sphere under a model matrix, and how it is drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Object {
+    /// The model matrix diag(sx, sy, sz); (1, 1, 1) is the lab sphere.
+    pub scale: Vec3,
+    /// How the normals are transformed.
+    pub normals: NormalTransform,
+    /// Draw a triangle mesh instead of the exact sphere.
+    pub mesh: Option<MeshSpec>,
+    /// Perturb the normal by a height map.
+    pub bump: Option<BumpSpec>,
+    /// Perturb the normal by a tangent-space normal map.
+    pub normal_map: Option<NormalMapSpec>,
+    /// Draw the sphere as the Earth on this day of the year (1 ..= 366):
+    /// the axis tilted 23.44° and a latitude graticule.
+    pub earth_day: Option<u32>,
+}
+
+impl Default for Object {
+    fn default() -> Self {
+        Self {
+            scale: Vec3::ONE,
+            normals: NormalTransform::default(),
+            mesh: None,
+            bump: None,
+            normal_map: None,
+            earth_day: None,
+        }
+    }
+}
+
+impl Object {
+    /// The exact, undecorated unit sphere.
+    #[must_use]
+    pub fn is_plain_sphere(&self) -> bool {
+        *self == Object::default()
+    }
+
+    /// Checks the numbers; the message names the offending field.
+    pub fn validate(&self) -> Result<(), String> {
+        let s = self.scale;
+        let ok = |v: f32| v.is_finite() && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&v);
+        if !(ok(s.x) && ok(s.y) && ok(s.z)) {
+            return Err(format!(
+                "scale factors must be in 1e-6 ..= 1e6, got {},{},{}",
+                s.x, s.y, s.z
+            ));
+        }
+        if let Some(b) = &self.bump
+            && !(b.strength.is_finite() && (0.0..=MAX_SHININESS).contains(&b.strength))
+        {
+            return Err(format!(
+                "bump strength must be in 0 ..= 1e7, got {}",
+                b.strength
+            ));
+        }
+        if let Some(day) = self.earth_day
+            && !(1..=366).contains(&day)
+        {
+            return Err(format!("day of the year must be in 1 ..= 366, got {day}"));
+        }
+        Ok(())
+    }
+
+    /// The scale as f64.
+    #[must_use]
+    pub fn scale64(&self) -> DVec3 {
+        self.scale.as_dvec3()
+    }
+}
+
+/// The first hit of `ray` with the ellipsoid |p/s| = 1 at t > 0: the ray
+/// parameter and the point u = p/s on the unit sphere.
+///
+/// Solved from the ray's closest approach to the centre (in the sphere's
+/// frame) so a far camera does not cancel digits away.
+#[must_use]
+pub fn hit_ellipsoid(ray: &Ray, scale: DVec3) -> Option<(f64, DVec3)> {
+    let o = ray.origin / scale;
+    let d = ray.dir / scale;
+    let a = d.length_squared();
+    let t0 = -o.dot(d) / a;
+    let closest = o + d * t0;
+    let disc = (1.0 - closest.length_squared()) / a;
+    if disc.is_nan() || disc < 0.0 {
+        return None;
+    }
+    let half = disc.sqrt();
+    let t = if t0 - half > 0.0 {
+        t0 - half
+    } else {
+        t0 + half
+    };
+    if t.is_nan() || t <= 0.0 {
+        return None;
+    }
+    let u = (o + d * t).normalize();
+    Some((t, u))
+}
+
+/// The hit of `ray` with the ground plane y = −1 at t > 0.
+#[must_use]
+pub fn hit_plane(ray: &Ray) -> Option<f64> {
+    let t = (PLANE_Y - ray.origin.y) / ray.dir.y;
+    (t > 0.0 && t.is_finite()).then_some(t)
+}
+
+/// The normal of the ellipsoid at unit-sphere point `u`, as `transform`
+/// makes it: for the sphere's normal u, (M⁻¹)ᵀu = u/s (right), or Mu = s·u
+/// (wrong).
+#[must_use]
+pub fn ellipsoid_normal(u: DVec3, scale: DVec3, transform: NormalTransform) -> DVec3 {
+    let n = match transform {
+        NormalTransform::InverseTranspose => u / scale,
+        NormalTransform::ModelMatrix => u * scale,
+    };
+    n.try_normalize().unwrap_or(u)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The analytic ellipsoid normal is the gradient of x²/a² + y²/b² + z²/c²:
+    /// (x/a², y/b², z/c²), normalised. The normal matrix reproduces it; the
+    /// model matrix does not.
+    #[test]
+    fn normal_matrix_gives_the_gradient() {
+        let s = DVec3::new(2.0, 0.5, 1.0);
+        let mut worst_wrong: f64 = 0.0;
+        for k in 0..200 {
+            let (a, b) = (k as f64 * 0.37, k as f64 * 0.11);
+            let u = DVec3::new(a.cos() * b.cos(), b.sin(), a.sin() * b.cos());
+            let p = u * s;
+            let grad = (p / (s * s)).normalize();
+            let right = ellipsoid_normal(u, s, NormalTransform::InverseTranspose);
+            assert!((right - grad).length() < 1e-12);
+            let wrong = ellipsoid_normal(u, s, NormalTransform::ModelMatrix);
+            worst_wrong = worst_wrong.max((wrong - grad).length());
+        }
+        assert!(
+            worst_wrong > 0.5,
+            "the model matrix is visibly wrong: {worst_wrong}"
+        );
+    }
+
+    #[test]
+    fn far_rays_hit_tiny_and_huge_ellipsoids() {
+        for s in [1e-6, 1.0, 1e6] {
+            let scale = DVec3::new(s, 1.0, 1.0);
+            let ray = Ray {
+                origin: DVec3::new(0.0, 0.0, 4e6 + 10.0),
+                dir: -DVec3::Z,
+            };
+            let (t, u) = hit_ellipsoid(&ray, scale).expect("on axis");
+            assert!((t - (4e6 + 9.0)).abs() < 1e-6, "{t}");
+            assert!((u - DVec3::Z).length() < 1e-9);
+        }
+        let miss = Ray {
+            origin: DVec3::new(1.01, 0.0, 5.0),
+            dir: -DVec3::Z,
+        };
+        assert!(hit_ellipsoid(&miss, DVec3::ONE).is_none());
+        let inside = Ray {
+            origin: DVec3::ZERO,
+            dir: DVec3::X,
+        };
+        assert_eq!(hit_ellipsoid(&inside, DVec3::ONE).map(|h| h.0), Some(1.0));
+    }
+
+    #[test]
+    fn plane_is_hit_from_above() {
+        let down = Ray {
+            origin: DVec3::new(0.0, 3.0, 0.0),
+            dir: -DVec3::Y,
+        };
+        assert_eq!(hit_plane(&down), Some(4.0));
+        let level = Ray {
+            origin: DVec3::ZERO,
+            dir: DVec3::X,
+        };
+        assert_eq!(hit_plane(&level), None);
+    }
+}

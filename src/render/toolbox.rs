@@ -1,0 +1,348 @@
+//! The toolbox renderer: every scene the exact lab-sphere renderer does not
+//! draw (another view or projection, spot lights, attenuation, the ground
+//! plane, an ellipsoid, a mesh, bump and normal maps, the Earth).
+//!
+//! It casts one ray per sample in f64 and shades in f32 with the same
+//! functions as the lab sphere. `centre` is one sample at the pixel centre,
+//! exact wherever the scene has an exact answer. `aa` takes a 2×2 grid and,
+//! where its samples differ by more than [`REFINE_SPREAD`], an 8×8 grid: a
+//! supersampled estimate of the box filter, not held to `--tolerance` (its
+//! error against a 32×32 reference is measured by the accuracy tests).
+
+use super::camera::{CameraFrame, Ray};
+use super::geometry::{PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane};
+use super::{Film, PixelMode, RenderSettings, RenderStats, Scene};
+use crate::shade::{HalfVector, Light, Material, Model, light_factors};
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A 2×2 pixel whose samples spread by more than this (in any channel) is
+/// refined to 8×8: about half an 8-bit sRGB step in the darks.
+pub const REFINE_SPREAD: f32 = 1.0 / 512.0;
+const COARSE: usize = 2;
+const FINE: usize = 8;
+
+/// The ground plane's material: a light matte grey.
+pub const PLANE_MATERIAL: Material = Material {
+    ka: 0.1,
+    kd: 0.8,
+    ks: 0.0,
+    shininess: 1.0,
+    ambient_color: Vec3::splat(0.8),
+    diffuse_color: Vec3::splat(0.8),
+    specular_color: Vec3::ONE,
+};
+
+/// What a primary ray hit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// World position.
+    pub p: DVec3,
+    /// Unit shading normal.
+    pub n: Vec3,
+    /// Unit vector toward the viewer.
+    pub v: Vec3,
+    /// Which surface.
+    pub surface: Surface,
+}
+
+/// The surfaces the toolbox draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Surface {
+    /// The object; `u` on the unit sphere is kept by [`Hit`] users that need
+    /// texture coordinates.
+    Object,
+    Plane,
+}
+
+/// A prepared frame: the scene with its per-frame constants.
+#[derive(Debug)]
+pub(crate) struct Toolbox<'a> {
+    scene: &'a Scene,
+    frame: CameraFrame,
+    scale: DVec3,
+}
+
+impl<'a> Toolbox<'a> {
+    pub(crate) fn new(scene: &'a Scene) -> Self {
+        let scale = scene.object.scale64();
+        let reach = scale.max_element().max(if scene.plane { 4.0 } else { 1.0 });
+        Self {
+            scene,
+            frame: scene.camera.frame(reach),
+            scale,
+        }
+    }
+
+    /// The nearest surface along `ray`.
+    pub(crate) fn trace(&self, ray: &Ray) -> Option<Hit> {
+        let object = hit_ellipsoid(ray, self.scale);
+        let plane = if self.scene.plane {
+            hit_plane(ray)
+        } else {
+            None
+        };
+        match (object, plane) {
+            (Some((t, u)), p) if p.is_none_or(|tp| t <= tp) => {
+                let p = ray.at(t);
+                let n = ellipsoid_normal(u, self.scale, self.scene.object.normals);
+                Some(Hit {
+                    p,
+                    n: n.as_vec3(),
+                    v: self.frame.view_dir(p).as_vec3(),
+                    surface: Surface::Object,
+                })
+            }
+            (_, Some(t)) => {
+                let p = ray.at(t);
+                let p = DVec3::new(p.x, PLANE_Y, p.z);
+                let up = if ray.dir.y < 0.0 { Vec3::Y } else { -Vec3::Y };
+                Some(Hit {
+                    p,
+                    n: up,
+                    v: self.frame.view_dir(p).as_vec3(),
+                    surface: Surface::Plane,
+                })
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether the object stands between `p` and the light along `wi`
+    /// (the plane is shadowed by the sphere; the sphere's own shadow is its
+    /// unlit side, N·L ≤ 0).
+    fn shadowed(&self, hit: &Hit, wi: Vec3, distance: f32) -> bool {
+        if hit.surface != Surface::Plane {
+            return false;
+        }
+        let ray = Ray {
+            origin: hit.p,
+            dir: wi.as_dvec3(),
+        };
+        hit_ellipsoid(&ray, self.scale).is_some_and(|(t, _)| t < f64::from(distance))
+    }
+
+    /// Lo at a hit: the lecture's sum, ambient + Σ lights (diffuse + specular),
+    /// with spot cones, 1/d² attenuation and the plane's shadow.
+    pub(crate) fn shade(&self, hit: &Hit) -> Vec3 {
+        let scene = self.scene;
+        let (m, model) = match hit.surface {
+            Surface::Object => (&scene.material, scene.model),
+            Surface::Plane => (&PLANE_MATERIAL, Model::Lambert),
+        };
+        let p = hit.p.as_vec3();
+        let mut lo = m.ka * scene.ambient_light * m.ambient_color;
+        for light in &scene.lights {
+            let Some(sample) = light.sample(p) else {
+                continue;
+            };
+            let mut e = sample.radiance;
+            if e == Vec3::ZERO || self.shadowed(hit, sample.wi, sample.distance) {
+                continue;
+            }
+            if scene.attenuation && !matches!(light, Light::Directional { .. }) {
+                e /= (sample.distance * sample.distance).max(f32::MIN_POSITIVE);
+            }
+            let hv = HalfVector::new_f32(sample.wi, hit.v);
+            let (d, s) = light_factors(model, m.shininess, hit.n, sample.wi, &hv);
+            lo += e * (m.kd * d * m.diffuse_color + m.ks * s * m.specular_color);
+        }
+        lo
+    }
+
+    /// Lo seen through image-plane point (x, y).
+    pub(crate) fn radiance_at(&self, x: f64, y: f64) -> Vec3 {
+        match self.trace(&self.frame.ray(x, y)) {
+            Some(hit) => self.shade(&hit),
+            None => self.scene.background,
+        }
+    }
+
+    /// The mean of an n×n grid of samples over pixel (i, j).
+    fn grid_mean(&self, i: usize, j: usize, w: usize, h: usize, n: usize) -> Vec3 {
+        let f = &self.frame;
+        let mut sum = Vec3::ZERO;
+        for b in 0..n {
+            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / n as f64, h);
+            for a in 0..n {
+                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / n as f64, w);
+                sum += self.radiance_at(x, y);
+            }
+        }
+        sum / (n * n) as f32
+    }
+
+    /// One pixel; returns its value and the samples it took.
+    fn pixel(&self, i: usize, j: usize, s: &RenderSettings) -> (Vec3, u64) {
+        let (w, h) = (s.width, s.height);
+        match s.pixel {
+            PixelMode::Centre => {
+                let f = &self.frame;
+                let c = self.radiance_at(f.x_edge(i as f64 + 0.5, w), f.y_edge(j as f64 + 0.5, h));
+                (c, 1)
+            }
+            PixelMode::Aa => {
+                let f = &self.frame;
+                let mut lo = Vec3::splat(f32::INFINITY);
+                let mut hi = Vec3::splat(f32::NEG_INFINITY);
+                let mut sum = Vec3::ZERO;
+                for b in 0..COARSE {
+                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / COARSE as f64, h);
+                    for a in 0..COARSE {
+                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / COARSE as f64, w);
+                        let c = self.radiance_at(x, y);
+                        lo = lo.min(c);
+                        hi = hi.max(c);
+                        sum += c;
+                    }
+                }
+                if (hi - lo).max_element() > REFINE_SPREAD {
+                    (
+                        self.grid_mean(i, j, w, h, FINE),
+                        (COARSE * COARSE + FINE * FINE) as u64,
+                    )
+                } else {
+                    (sum / (COARSE * COARSE) as f32, (COARSE * COARSE) as u64)
+                }
+            }
+        }
+    }
+}
+
+/// Renders a toolbox scene into `film` (already sized), rows in parallel.
+pub(crate) fn render_into(
+    scene: &Scene,
+    settings: &RenderSettings,
+    film: &mut Film,
+) -> RenderStats {
+    let tb = Toolbox::new(scene);
+    let w = settings.width;
+    let samples = AtomicU64::new(0);
+    film.pixels_mut()
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(j, row)| {
+            let mut n = 0;
+            for (i, px) in row.iter_mut().enumerate() {
+                let (c, k) = tb.pixel(i, j, settings);
+                *px = c.to_array();
+                n += k;
+            }
+            samples.fetch_add(n, Ordering::Relaxed);
+        });
+    RenderStats {
+        samples: samples.into_inner(),
+        hard_pixels: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::camera::Camera;
+    use crate::shade::{ShadingPoint, radiance};
+
+    /// In the lab view the toolbox is the lab sphere: the same shading at
+    /// every pixel centre as the scalar shading function.
+    #[test]
+    fn lab_view_matches_the_shading_function() {
+        let scene = Scene::default();
+        let settings = RenderSettings::new(64, 64).with_pixel(PixelMode::Centre);
+        let mut film = Film::new(64, 64);
+        let _ = render_into(&scene, &settings, &mut film);
+        for j in 0..64 {
+            for i in 0..64 {
+                let (x, y) = crate::render::view::pixel_centre(i, j, 64, 64);
+                let r2 = x * x + y * y;
+                let want = if r2 <= 1.0 {
+                    let n = glam::DVec3::new(x, y, (1.0 - r2).sqrt()).as_vec3();
+                    radiance(
+                        &scene.material,
+                        scene.model,
+                        &scene.lights,
+                        scene.ambient_light,
+                        &ShadingPoint {
+                            p: n,
+                            n,
+                            v: Vec3::Z,
+                        },
+                    )
+                } else {
+                    scene.background
+                };
+                let got = Vec3::from_array(film.get(i, j));
+                assert!(
+                    (got - want).abs().max_element() < 2e-6,
+                    "({i},{j}) {got} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// Under perspective the view vector varies: a head-on light's highlight
+    /// sits where N = V at the sphere's near pole, seen at the image centre.
+    #[test]
+    fn perspective_highlight_is_centred() {
+        let scene = Scene {
+            camera: Camera {
+                fov_deg: Some(30.0),
+                ..Camera::default()
+            },
+            lights: vec![Light::Point {
+                position: Vec3::new(0.0, 0.0, 1.1 / 15f32.to_radians().tan()),
+                color: Vec3::ONE,
+            }],
+            ..Scene::default()
+        };
+        let settings = RenderSettings::new(65, 65).with_pixel(PixelMode::Centre);
+        let mut film = Film::new(65, 65);
+        let _ = render_into(&scene, &settings, &mut film);
+        let centre = film.get(32, 32)[0];
+        for (i, j) in [(30, 32), (34, 32), (32, 30), (32, 34)] {
+            assert!(film.get(i, j)[0] < centre);
+        }
+        assert!(
+            (film.get(30, 32)[0] - film.get(34, 32)[0]).abs() < 1e-5,
+            "symmetric"
+        );
+    }
+
+    #[test]
+    fn plane_is_shadowed_below_the_sphere() {
+        let scene = Scene {
+            camera: Camera {
+                view_az: 90.0,
+                view_el: 0.0,
+                extent: 3.0,
+                ..Camera::default()
+            },
+            plane: true,
+            lights: vec![Light::directional(Vec3::Y, Vec3::ONE).expect("unit")],
+            ..Scene::default()
+        };
+        let tb = Toolbox::new(&scene);
+        // Looking straight down: the image centre is the sphere's top, the
+        // plane just outside the sphere is lit, under it would be shadowed.
+        let lit = tb.radiance_at(2.0, 0.0);
+        assert!(
+            (lit - Vec3::splat(0.1 * 0.8 + 0.8 * 0.8))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        let hit = Hit {
+            p: DVec3::new(0.0, -1.0, 0.0) + DVec3::new(0.5, 0.0, 0.0),
+            n: Vec3::Y,
+            v: Vec3::Y,
+            surface: Surface::Plane,
+        };
+        assert!(tb.shadowed(&hit, Vec3::Y, f32::INFINITY));
+        assert!(
+            (tb.shade(&hit) - Vec3::splat(0.1 * 0.8))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+    }
+}
