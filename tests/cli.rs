@@ -550,10 +550,8 @@ fn light_specs_match_their_shorthands() {
     );
     let [r_left, _, b_left] = mixed.get(4, 16);
     let [r_right, _, b_right] = mixed.get(27, 16);
-    assert!(
-        r_left > r_right && b_right > b_left,
-        "white left, blue right"
-    );
+    assert!(r_left == b_left && r_left > 0.5, "white on the left");
+    assert!(b_right > 0.5 && r_right < 0.2, "blue on the right");
 }
 
 #[test]
@@ -653,4 +651,39 @@ bad! {
     normals_unknown: ["--normals", "transpose", "--size", "16", "--out", "x.png"] => "--normals", 2;
     earth_day_zero: ["--earth", "0", "--size", "16", "--out", "x.png"] => "--earth", 2;
     earth_day_367: ["--earth", "367", "--size", "16", "--out", "x.png"] => "--earth", 2;
+}
+
+#[test]
+fn insolation_prints_the_daily_mean() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["insolation", "--lat", "0", "--day", "81"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let q: f64 = r
+        .stdout
+        .split_whitespace()
+        .next()
+        .and_then(|t| t.parse().ok())
+        .expect("the value comes first");
+    // Near the March equinox δ ≈ 0: Q = S0/π at the equator, within the
+    // small declination left on day 81.
+    let s0_over_pi = 1361.0 / std::f64::consts::PI;
+    assert!((q - s0_over_pi).abs() < 1.0, "{q}");
+    assert!(r.stdout.contains("W/m²"));
+    let night = run_in(dir.path(), &["insolation", "--lat=-90", "--day", "172"]);
+    assert!(night.stdout.starts_with("0.00 W/m²"), "{}", night.stdout);
+    for (args, flag) in [
+        (&["insolation", "--lat", "91", "--day", "1"][..], "--lat"),
+        (&["insolation", "--lat", "nan", "--day", "1"], "--lat"),
+        (&["insolation", "--lat", "10", "--day", "0"], "--day"),
+        (&["insolation", "--lat", "10"], "--day"),
+    ] {
+        let r = run_in(dir.path(), args);
+        assert_eq!(r.code, Some(2), "{args:?}");
+        assert!(
+            r.stderr.starts_with("error: ") && r.stderr.contains(flag),
+            "{}",
+            r.stderr
+        );
+        assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
+    }
 }

@@ -48,6 +48,39 @@ pub enum Command {
   shadelab render --light-az 135 --light-el 45 --size 640x480 --pixel centre --out s.exr
   shadelab render --size 512 --repeat 500")]
     Render(RenderArgs),
+
+    /// Print the daily-mean top-of-atmosphere insolation at a latitude on a
+    /// day of the year, in W/m²: Q = (S0/π)(h0·sin φ·sin δ + cos φ·cos δ·sin h0),
+    /// S0 = 1361 W/m², at 1 AU, with δ = 23.44°·sin(360°·(284 + N)/365).
+    #[command(after_help = "Examples:
+  shadelab insolation --lat 52 --day 172
+  shadelab insolation --lat=-90 --day 355")]
+    Insolation(InsolationArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct InsolationArgs {
+    /// Latitude in degrees, -90 (south pole) to 90 (north pole).
+    #[arg(long, value_name = "DEG", value_parser = parse::latitude, allow_hyphen_values = true)]
+    pub lat: f32,
+
+    /// Day of the year, 1 (1 January) to 366.
+    #[arg(long, value_name = "N", value_parser = parse::day)]
+    pub day: u32,
+}
+
+/// `shadelab insolation`: the line to print, the value first.
+pub fn insolation(args: &InsolationArgs) -> Result<String, CliError> {
+    use shadelab::shade::seasons;
+    let lat = f64::from(args.lat);
+    let usage = |e: seasons::SeasonsError| CliError::Usage(e.to_string());
+    let q = seasons::daily_mean_insolation(lat, args.day).map_err(usage)?;
+    let delta = seasons::declination_deg(args.day).map_err(usage)?;
+    let noon = seasons::noon_elevation_deg(lat, args.day).map_err(usage)?;
+    Ok(format!(
+        "{q:.2} W/m² daily-mean insolation at latitude {lat}°, day {} (declination {delta:.2}°, noon sun elevation {noon:.2}°)",
+        args.day
+    ))
 }
 
 #[derive(Debug, Args)]
@@ -524,6 +557,13 @@ pub fn main() -> ExitCode {
         None => match shadelab::gui::run() {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => fail(&format!("cannot open the lab window: {e}"), 1),
+        },
+        Some(Command::Insolation(args)) => match insolation(&args) {
+            Ok(line) => {
+                say(&line);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
         },
         Some(Command::Render(args)) => match render(&args) {
             Ok(line) => {

@@ -316,6 +316,18 @@ pub fn scale(s: &str) -> Result<Vec3, String> {
         })
 }
 
+/// A latitude in degrees, −90 to 90.
+pub fn latitude(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|v| (-90.0..=90.0).contains(v))
+        .ok_or_else(|| {
+            format!(
+                "expected a latitude in degrees from -90 to 90, got '{}'",
+                shown(s)
+            )
+        })
+}
+
 /// A day of the year, 1 (1 January) to 366.
 pub fn day(s: &str) -> Result<u32, String> {
     s.trim()

@@ -12,7 +12,7 @@
 use super::camera::{CameraFrame, Ray};
 use super::geometry::{PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane};
 use super::{Film, PixelMode, RenderSettings, RenderStats, Scene};
-use crate::shade::{HalfVector, Light, Material, Model, light_factors};
+use crate::shade::{HalfVector, Light, Material, Model, light_factors, seasons};
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -43,6 +43,9 @@ pub struct Hit {
     pub n: Vec3,
     /// Unit vector toward the viewer.
     pub v: Vec3,
+    /// The point on the unit sphere the object's hit maps back to (its
+    /// texture coordinate); zero on the plane.
+    pub u: DVec3,
     /// Which surface.
     pub surface: Surface,
 }
@@ -62,6 +65,7 @@ pub(crate) struct Toolbox<'a> {
     scene: &'a Scene,
     frame: CameraFrame,
     scale: DVec3,
+    earth: Option<EarthFrame>,
 }
 
 impl<'a> Toolbox<'a> {
@@ -72,6 +76,10 @@ impl<'a> Toolbox<'a> {
             scene,
             frame: scene.camera.frame(reach),
             scale,
+            earth: scene
+                .object
+                .earth_day
+                .and_then(|day| EarthFrame::new(day, sun(scene))),
         }
     }
 
@@ -91,6 +99,7 @@ impl<'a> Toolbox<'a> {
                     p,
                     n: n.as_vec3(),
                     v: self.frame.view_dir(p).as_vec3(),
+                    u,
                     surface: Surface::Object,
                 })
             }
@@ -102,6 +111,7 @@ impl<'a> Toolbox<'a> {
                     p,
                     n: up,
                     v: self.frame.view_dir(p).as_vec3(),
+                    u: DVec3::ZERO,
                     surface: Surface::Plane,
                 })
             }
@@ -127,8 +137,18 @@ impl<'a> Toolbox<'a> {
     /// with spot cones, 1/d² attenuation and the plane's shadow.
     pub(crate) fn shade(&self, hit: &Hit) -> Vec3 {
         let scene = self.scene;
+        let mut earth_material;
         let (m, model) = match hit.surface {
-            Surface::Object => (&scene.material, scene.model),
+            Surface::Object => match &self.earth {
+                Some(earth) => {
+                    let albedo = earth.albedo(hit.u);
+                    earth_material = scene.material;
+                    earth_material.ambient_color *= albedo;
+                    earth_material.diffuse_color *= albedo;
+                    (&earth_material, scene.model)
+                }
+                None => (&scene.material, scene.model),
+            },
             Surface::Plane => (&PLANE_MATERIAL, Model::Lambert),
         };
         let p = hit.p.as_vec3();
@@ -206,6 +226,97 @@ impl<'a> Toolbox<'a> {
                     (sum / (COARSE * COARSE) as f32, (COARSE * COARSE) as u64)
                 }
             }
+        }
+    }
+}
+
+/// The direction toward the sun for the Earth: the scene's first directional
+/// light (the CLI's default is from the left), else head-on.
+fn sun(scene: &Scene) -> DVec3 {
+    scene
+        .lights
+        .iter()
+        .find_map(|l| match *l {
+            Light::Directional { direction, .. } => Some(direction.as_dvec3()),
+            _ => None,
+        })
+        .unwrap_or(DVec3::Z)
+}
+
+/// The Earth's frame on a given day: the rotation axis, tilted
+/// ε = 23.44° from the image's up (+y, the ecliptic's normal), turned about
+/// +y so the sun stands at the day's declination δ above the equator:
+/// s·axis = sin δ. That is exact for a sun in the ecliptic (y = 0, as the
+/// command line's default sun) or near it; a sun far above the ecliptic
+/// gets the nearest tilt there is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct EarthFrame {
+    axis: DVec3,
+    /// The prime meridian's direction in the equatorial plane, and the
+    /// direction 90° east of it.
+    e1: DVec3,
+    e2: DVec3,
+}
+
+impl EarthFrame {
+    fn new(day: u32, sun: DVec3) -> Option<Self> {
+        let eps = seasons::AXIAL_TILT_DEG.to_radians();
+        let delta = seasons::declination_deg(day).ok()?.to_radians();
+        let sh = DVec3::new(sun.x, 0.0, sun.z);
+        let u = sh.try_normalize().unwrap_or(-DVec3::X);
+        let v = DVec3::Y.cross(u);
+        // s·a = s_y·cos ε + |s_h|·sin ε·cos λ = sin δ.
+        let cos_l = ((delta.sin() - sun.y * eps.cos()) / (sh.length() * eps.sin()).max(1e-12))
+            .clamp(-1.0, 1.0);
+        // After the June solstice the axis leans the other way round the orbit.
+        let autumn = (seasons::JUNE_SOLSTICE_DAY..seasons::DECEMBER_SOLSTICE_DAY).contains(&day);
+        let sin_l = (1.0 - cos_l * cos_l).sqrt() * if autumn { 1.0 } else { -1.0 };
+        let axis = DVec3::Y * eps.cos() + (u * cos_l + v * sin_l) * eps.sin();
+        let e1 = (DVec3::Z - DVec3::Z.dot(axis) * axis).normalize();
+        Some(Self {
+            axis,
+            e1,
+            e2: axis.cross(e1),
+        })
+    }
+
+    /// Latitude and longitude in degrees of unit-sphere point `u`.
+    fn lat_lon(&self, u: DVec3) -> (f64, f64) {
+        let lat = u.dot(self.axis).clamp(-1.0, 1.0).asin().to_degrees();
+        let lon = u.dot(self.e2).atan2(u.dot(self.e1)).to_degrees();
+        (lat, lon)
+    }
+
+    /// The graticule's albedo: a pale globe with parallels and meridians
+    /// every 15°, the equator red, the tropics orange, the polar circles
+    /// blue, the poles dark.
+    fn albedo(&self, u: DVec3) -> Vec3 {
+        const WIDTH: f64 = 0.4;
+        let eps = seasons::AXIAL_TILT_DEG;
+        let (lat, lon) = self.lat_lon(u);
+        let near = |value: f64, target: f64, width: f64| (value - target).abs() < width;
+        if lat.abs() > 88.0 {
+            return Vec3::splat(0.1);
+        }
+        if near(lat, 0.0, WIDTH * 1.5) {
+            return Vec3::new(0.85, 0.15, 0.1);
+        }
+        if near(lat.abs(), eps, WIDTH * 1.5) {
+            return Vec3::new(0.95, 0.55, 0.05);
+        }
+        if near(lat.abs(), 90.0 - eps, WIDTH * 1.5) {
+            return Vec3::new(0.15, 0.4, 0.95);
+        }
+        let on_line = |deg: f64, width: f64| {
+            let r = deg.rem_euclid(15.0);
+            r < width || r > 15.0 - width
+        };
+        // Meridians thin toward the poles on the sphere; keep them even.
+        let lon_width = WIDTH / lat.to_radians().cos().max(0.05);
+        if on_line(lat, WIDTH) || on_line(lon, lon_width) {
+            Vec3::splat(0.25)
+        } else {
+            Vec3::new(0.55, 0.72, 0.88)
         }
     }
 }
@@ -308,6 +419,26 @@ mod tests {
         );
     }
 
+    /// The Earth's axis is tilted ε from +y and the sun stands at the day's
+    /// declination above the equator: at noon on the subsolar point the
+    /// latitude equals δ.
+    #[test]
+    fn earth_frame_puts_the_sun_at_the_declination() {
+        for day in [1, 81, 172, 264, 355] {
+            for sun in [
+                DVec3::new(-1.0, 0.0, 0.3).normalize(),
+                DVec3::new(-0.3, 0.0, 1.0).normalize(),
+            ] {
+                let e = EarthFrame::new(day, sun).expect("valid day");
+                let tilt = e.axis.dot(DVec3::Y).acos().to_degrees();
+                assert!((tilt - seasons::AXIAL_TILT_DEG).abs() < 1e-9, "{tilt}");
+                let (lat, _) = e.lat_lon(sun);
+                let delta = seasons::declination_deg(day).expect("valid day");
+                assert!((lat - delta).abs() < 1e-9, "day {day}: {lat} vs {delta}");
+            }
+        }
+    }
+
     #[test]
     fn plane_is_shadowed_below_the_sphere() {
         let scene = Scene {
@@ -335,6 +466,7 @@ mod tests {
             p: DVec3::new(0.0, -1.0, 0.0) + DVec3::new(0.5, 0.0, 0.0),
             n: Vec3::Y,
             v: Vec3::Y,
+            u: DVec3::ZERO,
             surface: Surface::Plane,
         };
         assert!(tb.shadowed(&hit, Vec3::Y, f32::INFINITY));
