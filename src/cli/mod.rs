@@ -47,7 +47,7 @@ pub enum Command {
   shadelab render --light-dir 1,1,1 --light-dir -1,0,1 --light-color 1,0.2,0.2 --light-color 0.2,0.2,1 --out two.pfm
   shadelab render --light-az 135 --light-el 45 --size 640x480 --pixel centre --out s.exr
   shadelab render --size 512 --repeat 500")]
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
 
     /// Print the daily-mean top-of-atmosphere insolation at a latitude on a
     /// day of the year, in W/m²: Q = (S0/π)(h0·sin φ·sin δ + cos φ·cos δ·sin h0),
@@ -584,8 +584,8 @@ mod tests {
         let mut argv = vec!["shadelab", "render"];
         argv.extend_from_slice(line);
         Cli::try_parse_from(argv).map(|c| match c.command {
-            Some(Command::Render(a)) => a,
-            None => panic!("no subcommand"),
+            Some(Command::Render(a)) => *a,
+            _ => panic!("not the render subcommand"),
         })
     }
 
