@@ -6,6 +6,7 @@
 //! from the surface toward the light, `V` the unit vector toward the viewer.
 
 mod blinn_phong;
+pub mod brdf;
 mod fastmath;
 mod half_vector;
 mod lambert;
