@@ -12,6 +12,13 @@ use glam::Vec3;
 /// 3. (N·H)^n = (1 − d)^n = exp(n·ln(1 − d)).
 ///
 /// The gate N·L > 0 is the caller's: it belongs to the whole specular term.
+///
+/// Not a BRDF. The shader outputs ks·E·(N·H)^n, with no factor N·L, so read
+/// as a BRDF (Lo = f·E·(N·L)) the lecture's term is
+/// f = ks·(N·H)^n / (N·L): symmetric lobe, asymmetric 1/(N·L), so swapping
+/// light and viewer changes f by (N·V)/(N·L) and reciprocity fails; nor is
+/// it normalised. The physically based version is
+/// [`crate::shade::brdf::blinn_phong_normalized()`].
 #[inline(always)]
 #[must_use]
 pub fn blinn_phong(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {

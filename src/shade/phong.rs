@@ -14,6 +14,15 @@ use glam::Vec3;
 /// 3. (R·V)^n = (1 − (1 − R·V))^n = exp(n·ln(R·V)).
 ///
 /// The gate N·L > 0 is the caller's: it belongs to the whole specular term.
+///
+/// Not a BRDF. The shader outputs ks·E·(R·V)^n, with no factor N·L, so read
+/// as a BRDF (Lo = f·E·(N·L)) the lecture's term is
+/// f = ks·(R·V)^n / (N·L). The lobe (R·V)^n is symmetric in L and V, but
+/// 1/(N·L) is not: swapping light and viewer changes f by (N·V)/(N·L), so
+/// Helmholtz reciprocity fails; and there is no π or (n + 2) factor, so the
+/// reflected energy depends on n. The physically based version is
+/// [`crate::shade::brdf::phong_normalized()`] (test
+/// `the_lectures_phong_and_blinn_phong_are_not_reciprocal` in `brdf`).
 #[inline(always)]
 #[must_use]
 pub fn phong(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {
