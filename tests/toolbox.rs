@@ -309,3 +309,169 @@ mod camera {
         assert_ne!(ortho, persp);
     }
 }
+
+mod sweep {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn unit() -> impl Strategy<Value = Vec3> {
+        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+            .prop_filter_map("non-zero", |(x, y, z)| Vec3::new(x, y, z).try_normalize())
+    }
+
+    fn light() -> impl Strategy<Value = Light> {
+        prop_oneof![
+            unit().prop_map(|d| Light::Directional {
+                direction: d,
+                color: Vec3::ONE
+            }),
+            (unit(), 0.0f32..6.0).prop_map(|(d, r)| Light::Point {
+                position: d * r,
+                color: Vec3::ONE
+            }),
+            (
+                unit(),
+                0.5f32..6.0,
+                unit(),
+                prop_oneof![Just(0.0f32), Just(180.0), 0.0f32..180.0],
+                prop_oneof![Just(0.0f32), 0.0f32..200.0],
+                proptest::option::of(0.0f32..1.0),
+            )
+                .prop_map(|(p, r, d, half, e, inner)| Light::Spot {
+                    position: p * r,
+                    direction: d,
+                    half_angle_deg: half,
+                    exponent: e,
+                    inner_deg: inner.map(|t| t * half),
+                    color: Vec3::ONE,
+                }),
+        ]
+    }
+
+    fn scale() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            Just(1e-6f32),
+            Just(1e6f32),
+            Just(1.0f32),
+            (-6.0f32..6.0f32).prop_map(|e| 10f32.powf(e).clamp(1e-6, 1e6)),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        /// Every pixel finite and ≥ 0 for valid parameters: any view and
+        /// projection, spot half-angles 0° to 180°, scales 1e-6 to 1e6, the
+        /// plane, attenuation from lights at the surface.
+        #[test]
+        fn every_toolbox_pixel_is_finite_and_non_negative(
+            lights in proptest::collection::vec(light(), 1..3),
+            (sx, sy, sz) in (scale(), scale(), scale()),
+            az in -360.0f32..360.0,
+            el in prop_oneof![Just(90.0f32), Just(0.0), Just(-90.0), -90.0f32..90.0],
+            fov in proptest::option::of(prop_oneof![Just(1e-3f32), Just(179.9), 1.0f32..170.0]),
+            plane in any::<bool>(),
+            attenuation in any::<bool>(),
+            wrong_normals in any::<bool>(),
+            model in prop_oneof![Just(Model::Lambert), Just(Model::Phong), Just(Model::BlinnPhong)],
+            shininess in prop_oneof![Just(0.0f32), Just(1e7), 0.0f32..1000.0],
+            aa in any::<bool>(),
+        ) {
+            let scene = Scene {
+                material: Material { shininess, ..Material::default() },
+                model,
+                lights,
+                camera: Camera { view_az: az, view_el: el, fov_deg: fov, ..Camera::default() },
+                object: Object {
+                    scale: Vec3::new(sx, sy, sz),
+                    normals: if wrong_normals {
+                        NormalTransform::ModelMatrix
+                    } else {
+                        NormalTransform::InverseTranspose
+                    },
+                    ..Object::default()
+                },
+                plane,
+                attenuation,
+                ..Scene::default()
+            };
+            prop_assert!(scene.validate().is_ok(), "{:?}", scene.validate());
+            let pixel = if aa { PixelMode::Aa } else { PixelMode::Centre };
+            let film = render(&scene, &RenderSettings::new(12, 10).with_pixel(pixel));
+            for p in film.pixels() {
+                for c in p {
+                    prop_assert!(c.is_finite() && *c >= 0.0, "{p:?} in {scene:?}");
+                }
+            }
+        }
+    }
+}
+
+mod supersampling {
+    use super::*;
+
+    /// The toolbox's aa (2×2, refined to 8×8 where the 2×2 spread or the
+    /// second difference across neighbours says so) against a 32×32 box
+    /// average from centre samples of a 32× finer render. Measured at 64² on
+    /// a spot-lit ellipsoid standing on the plane, from above and in front:
+    /// RMS 9.1e-4, worst pixel 2.1e-2 at the silhouette, where an 8×8 grid
+    /// misjudges coverage by up to 1/16. Bounds: RMS 2e-3, worst 4e-2.
+    #[test]
+    fn aa_error_against_a_dense_reference() {
+        let scene = Scene {
+            plane: true,
+            camera: Camera {
+                view_az: 90.0,
+                view_el: 60.0,
+                extent: 2.0,
+                ..Camera::default()
+            },
+            object: Object {
+                scale: Vec3::new(1.0, 0.7, 0.8),
+                ..Object::default()
+            },
+            lights: vec![
+                Light::Spot {
+                    position: Vec3::new(1.0, 3.0, 1.0),
+                    direction: Vec3::new(-0.3, -1.0, -0.3).normalize(),
+                    half_angle_deg: 25.0,
+                    exponent: 2.0,
+                    inner_deg: Some(18.0),
+                    color: Vec3::ONE,
+                },
+                Light::from_az_el(150.0, 40.0, Vec3::splat(0.3)),
+            ],
+            ..Scene::default()
+        };
+        let (n, k) = (64, 32);
+        let aa = render(&scene, &RenderSettings::new(n, n));
+        let fine = render(
+            &scene,
+            &RenderSettings::new(n * k, n * k).with_pixel(PixelMode::Centre),
+        );
+        let (mut worst, mut sq) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            for i in 0..n {
+                let mut sum = [0.0f64; 3];
+                for b in 0..k {
+                    for a in 0..k {
+                        let p = fine.get(i * k + a, j * k + b);
+                        for c in 0..3 {
+                            sum[c] += f64::from(p[c]);
+                        }
+                    }
+                }
+                let got = aa.get(i, j);
+                for c in 0..3 {
+                    let e = (f64::from(got[c]) - sum[c] / (k * k) as f64).abs();
+                    worst = worst.max(e);
+                    sq += e * e;
+                }
+            }
+        }
+        let rms = (sq / (3 * n * n) as f64).sqrt();
+        println!("toolbox aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
+        assert!(rms < 2e-3, "{rms}");
+        assert!(worst < 4e-2, "{worst}");
+    }
+}

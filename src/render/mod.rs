@@ -21,7 +21,7 @@ pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
-pub use toolbox::{PLANE_MATERIAL, REFINE_SPREAD};
+pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
 /// for tests and the command line.

@@ -5,9 +5,10 @@
 //! It casts one ray per sample in f64 and shades in f32 with the same
 //! functions as the lab sphere. `centre` is one sample at the pixel centre,
 //! exact wherever the scene has an exact answer. `aa` takes a 2×2 grid and,
-//! where its samples differ by more than [`REFINE_SPREAD`], an 8×8 grid: a
-//! supersampled estimate of the box filter, not held to `--tolerance` (its
-//! error against a 32×32 reference is measured by the accuracy tests).
+//! where its samples differ by more than [`REFINE_SPREAD`] or its mean
+//! bends away from its neighbours', an 8×8 grid: a supersampled estimate of
+//! the box filter, not held to `--tolerance` (its error against a 32×32
+//! reference is measured by tests/toolbox.rs).
 
 use super::camera::{CameraFrame, Ray};
 use super::geometry::{PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane};
@@ -20,6 +21,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// A 2×2 pixel whose samples spread by more than this (in any channel) is
 /// refined to 8×8: about half an 8-bit sRGB step in the darks.
 pub const REFINE_SPREAD: f32 = 1.0 / 512.0;
+/// A pixel whose 2×2 mean differs from the average of its two neighbours
+/// (along a row or a column) by more than this is refined too.
+pub const REFINE_BEND: f32 = 1.0 / 256.0;
 const COARSE: usize = 2;
 const FINE: usize = 8;
 
@@ -69,6 +73,11 @@ pub(crate) struct Toolbox<'a> {
 }
 
 impl<'a> Toolbox<'a> {
+    /// The camera's frame.
+    pub(crate) fn frame(&self) -> &CameraFrame {
+        &self.frame
+    }
+
     pub(crate) fn new(scene: &'a Scene) -> Self {
         let scale = scene.object.scale64();
         let reach = scale.max_element().max(if scene.plane { 4.0 } else { 1.0 });
@@ -193,40 +202,24 @@ impl<'a> Toolbox<'a> {
         sum / (n * n) as f32
     }
 
-    /// One pixel; returns its value and the samples it took.
-    fn pixel(&self, i: usize, j: usize, s: &RenderSettings) -> (Vec3, u64) {
-        let (w, h) = (s.width, s.height);
-        match s.pixel {
-            PixelMode::Centre => {
-                let f = &self.frame;
-                let c = self.radiance_at(f.x_edge(i as f64 + 0.5, w), f.y_edge(j as f64 + 0.5, h));
-                (c, 1)
-            }
-            PixelMode::Aa => {
-                let f = &self.frame;
-                let mut lo = Vec3::splat(f32::INFINITY);
-                let mut hi = Vec3::splat(f32::NEG_INFINITY);
-                let mut sum = Vec3::ZERO;
-                for b in 0..COARSE {
-                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / COARSE as f64, h);
-                    for a in 0..COARSE {
-                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / COARSE as f64, w);
-                        let c = self.radiance_at(x, y);
-                        lo = lo.min(c);
-                        hi = hi.max(c);
-                        sum += c;
-                    }
-                }
-                if (hi - lo).max_element() > REFINE_SPREAD {
-                    (
-                        self.grid_mean(i, j, w, h, FINE),
-                        (COARSE * COARSE + FINE * FINE) as u64,
-                    )
-                } else {
-                    (sum / (COARSE * COARSE) as f32, (COARSE * COARSE) as u64)
-                }
+    /// The 2×2 grid over pixel (i, j): its mean and its spread (the largest
+    /// channel range).
+    fn coarse(&self, i: usize, j: usize, w: usize, h: usize) -> (Vec3, f32) {
+        let f = &self.frame;
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        let mut sum = Vec3::ZERO;
+        for b in 0..COARSE {
+            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / COARSE as f64, h);
+            for a in 0..COARSE {
+                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / COARSE as f64, w);
+                let c = self.radiance_at(x, y);
+                lo = lo.min(c);
+                hi = hi.max(c);
+                sum += c;
             }
         }
+        (sum / (COARSE * COARSE) as f32, (hi - lo).max_element())
     }
 }
 
@@ -322,29 +315,87 @@ impl EarthFrame {
 }
 
 /// Renders a toolbox scene into `film` (already sized), rows in parallel.
+///
+/// aa runs in two passes: every pixel's 2×2 grid first; then the pixels
+/// whose grid spreads by more than [`REFINE_SPREAD`], or whose mean bends
+/// away from its neighbours' (a second difference above [`REFINE_BEND`]:
+/// an edge the 2×2 grid straddled without a sample on its far side), are
+/// redone with an 8×8 grid.
 pub(crate) fn render_into(
     scene: &Scene,
     settings: &RenderSettings,
     film: &mut Film,
 ) -> RenderStats {
     let tb = Toolbox::new(scene);
-    let w = settings.width;
+    let (w, h) = (settings.width, settings.height);
     let samples = AtomicU64::new(0);
+    let f = *tb.frame();
+    if settings.pixel == PixelMode::Centre {
+        film.pixels_mut()
+            .par_chunks_mut(w.max(1))
+            .enumerate()
+            .for_each(|(j, row)| {
+                let y = f.y_edge(j as f64 + 0.5, h);
+                for (i, px) in row.iter_mut().enumerate() {
+                    *px = tb.radiance_at(f.x_edge(i as f64 + 0.5, w), y).to_array();
+                }
+            });
+        return RenderStats {
+            samples: (w * h) as u64,
+            hard_pixels: 0,
+        };
+    }
+    let mut spread = vec![0.0f32; w * h];
+    film.pixels_mut()
+        .par_chunks_mut(w.max(1))
+        .zip(spread.par_chunks_mut(w.max(1)))
+        .enumerate()
+        .for_each(|(j, (row, sp))| {
+            for (i, (px, s)) in row.iter_mut().zip(sp.iter_mut()).enumerate() {
+                let (mean, range) = tb.coarse(i, j, w, h);
+                *px = mean.to_array();
+                *s = range;
+            }
+        });
+    let coarse = film.pixels().to_vec();
+    let at = |i: usize, j: usize| Vec3::from_array(coarse[j * w + i]);
+    let bends = |i: usize, j: usize| {
+        let c = at(i, j);
+        let bend = |a: Vec3, b: Vec3| (a + b - 2.0 * c).abs().max_element();
+        let x = if i > 0 && i + 1 < w {
+            bend(at(i - 1, j), at(i + 1, j))
+        } else {
+            0.0
+        };
+        let y = if j > 0 && j + 1 < h {
+            bend(at(i, j - 1), at(i, j + 1))
+        } else {
+            0.0
+        };
+        x.max(y) > REFINE_BEND
+    };
+    let refined = AtomicU64::new(0);
     film.pixels_mut()
         .par_chunks_mut(w.max(1))
         .enumerate()
         .for_each(|(j, row)| {
             let mut n = 0;
             for (i, px) in row.iter_mut().enumerate() {
-                let (c, k) = tb.pixel(i, j, settings);
-                *px = c.to_array();
-                n += k;
+                if spread[j * w + i] > REFINE_SPREAD || bends(i, j) {
+                    *px = tb.grid_mean(i, j, w, h, FINE).to_array();
+                    n += 1;
+                }
             }
-            samples.fetch_add(n, Ordering::Relaxed);
+            refined.fetch_add(n, Ordering::Relaxed);
         });
+    let refined = refined.into_inner();
+    samples.fetch_add(
+        (w * h * COARSE * COARSE) as u64 + refined * (FINE * FINE) as u64,
+        Ordering::Relaxed,
+    );
     RenderStats {
         samples: samples.into_inner(),
-        hard_pixels: 0,
+        hard_pixels: refined,
     }
 }
 
