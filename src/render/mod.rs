@@ -6,9 +6,11 @@ mod film;
 mod frame;
 mod kernel;
 mod naive;
+pub mod ptm;
 mod renderer;
 mod scene;
 mod settings;
+pub mod texture;
 pub mod view;
 
 pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
