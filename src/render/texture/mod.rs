@@ -19,6 +19,8 @@
 //!   and clamping in v.
 
 mod albedo;
+#[cfg(test)]
+mod figures;
 mod height;
 mod lowpoly;
 mod normal_map;
