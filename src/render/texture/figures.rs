@@ -1,6 +1,7 @@
 //! The committed texture assets, and figures to look at.
 //!
-//! `cargo test --lib render::texture::figures -- --ignored` rewrites
+//! `cargo test --lib render::texture::figures -- --ignored --test-threads 1`
+//! (one thread: the figures read the assets the first test rewrites) rewrites
 //! `assets/textures/` and draws `/tmp/bump-*.png`.
 
 use super::*;
