@@ -7,9 +7,11 @@ mod frame;
 mod geometry;
 mod kernel;
 mod naive;
+pub mod ptm;
 mod renderer;
 mod scene;
 mod settings;
+pub mod texture;
 mod toolbox;
 pub mod view;
 
