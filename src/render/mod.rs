@@ -5,6 +5,7 @@ pub mod camera;
 mod film;
 mod frame;
 mod kernel;
+pub mod mesh;
 mod naive;
 mod renderer;
 mod scene;
