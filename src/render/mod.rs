@@ -6,6 +6,7 @@ mod film;
 mod frame;
 mod geometry;
 mod kernel;
+pub mod mesh;
 mod naive;
 pub mod ptm;
 mod renderer;
