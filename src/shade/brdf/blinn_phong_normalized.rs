@@ -49,3 +49,23 @@ pub fn blinn_phong_normalization(shininess: f32) -> f32 {
     let n = shininess;
     (n + 2.0) * (n + 4.0) / (8.0 * PI * ((-0.5 * n).exp2() + n))
 }
+
+/// f = kd/π + ks·(n + 8)/(8π)·max(0, N·H)^n: the normalisation most texts
+/// give (Akenine-Möller et al., *Real-Time Rendering*, §7.6) and the one the
+/// lab's `blinn-phong-normalized` uses, as the course spells it.
+///
+/// It is an approximation of the exact factor c(n) of
+/// [`blinn_phong_normalized()`] and always larger: at normal view the
+/// specular albedo is (n + 8)/(8π·c(n)), 1.0752 at n = 9, 1.018 at n = 100,
+/// 1.002 at n = 1000 (measured in this module's tests). Use
+/// `blinn-phong-conserving` where energy must not grow.
+#[inline]
+#[must_use]
+pub fn blinn_phong_rtr(kd: f32, ks: f32, shininess: f32, input: &BrdfInput) -> BrdfValue {
+    let hv = HalfVector::new_f32(input.wi, input.wo);
+    let lobe = blinn_phong(input.n, &hv, shininess);
+    BrdfValue {
+        diffuse: kd * FRAC_1_PI,
+        specular: ks * (shininess + 8.0) / (8.0 * PI) * lobe,
+    }
+}

@@ -40,7 +40,9 @@ mod quadrature;
 #[cfg(test)]
 mod tests;
 
-pub use blinn_phong_normalized::{blinn_phong_normalization, blinn_phong_normalized};
+pub use blinn_phong_normalized::{
+    blinn_phong_normalization, blinn_phong_normalized, blinn_phong_rtr,
+};
 pub use cook_torrance::cook_torrance;
 pub use lambert::lambert_brdf;
 pub use oren_nayar::{OREN_NAYAR_MAX_ALBEDO, oren_nayar, oren_nayar_ab};
@@ -125,9 +127,22 @@ pub enum Brdf {
         /// Exponent n in [0, 10⁷].
         shininess: f32,
     },
-    /// Energy-normalised Blinn-Phong: kd/π + ks·c(n)·max(0, N·H)^n.
-    /// See [`blinn_phong_normalized()`].
+    /// Normalised Blinn-Phong with the textbook factor:
+    /// kd/π + ks·(n+8)/(8π)·max(0, N·H)^n (`blinn-phong-normalized`). The
+    /// factor is an approximation that gains energy: up to 7.5 % at n ≈ 9.
+    /// See [`blinn_phong_rtr()`].
     BlinnPhongNormalized {
+        /// Diffuse albedo kd in [0, 1].
+        kd: f32,
+        /// Specular albedo ks in [0, 1].
+        ks: f32,
+        /// Exponent n in [0, 10⁷].
+        shininess: f32,
+    },
+    /// Energy-conserving Blinn-Phong with the exact factor:
+    /// kd/π + ks·c(n)·max(0, N·H)^n (`blinn-phong-conserving`).
+    /// See [`blinn_phong_normalized()`].
+    BlinnPhongConserving {
         /// Diffuse albedo kd in [0, 1].
         kd: f32,
         /// Specular albedo ks in [0, 1] (kd + ks ≤ 1 conserves energy).
@@ -179,6 +194,7 @@ impl Brdf {
             Brdf::LambertBrdf { .. } => "lambert-brdf",
             Brdf::PhongNormalized { .. } => "phong-normalized",
             Brdf::BlinnPhongNormalized { .. } => "blinn-phong-normalized",
+            Brdf::BlinnPhongConserving { .. } => "blinn-phong-conserving",
             Brdf::OrenNayar { .. } => "oren-nayar",
             Brdf::CookTorrance { .. } => "cook-torrance",
             Brdf::Ward { .. } => "ward",
@@ -209,6 +225,9 @@ impl Brdf {
                 phong_normalized(kd, ks, shininess, input)
             }
             Brdf::BlinnPhongNormalized { kd, ks, shininess } => {
+                blinn_phong_rtr(kd, ks, shininess, input)
+            }
+            Brdf::BlinnPhongConserving { kd, ks, shininess } => {
                 blinn_phong_normalized(kd, ks, shininess, input)
             }
             Brdf::OrenNayar { albedo, sigma } => BrdfValue {
@@ -243,7 +262,8 @@ impl Brdf {
         match *self {
             Brdf::LambertBrdf { albedo } => unit("albedo", albedo),
             Brdf::PhongNormalized { kd, ks, shininess }
-            | Brdf::BlinnPhongNormalized { kd, ks, shininess } => {
+            | Brdf::BlinnPhongNormalized { kd, ks, shininess }
+            | Brdf::BlinnPhongConserving { kd, ks, shininess } => {
                 unit("kd", kd)?;
                 unit("ks", ks)?;
                 exponent("shininess", shininess)

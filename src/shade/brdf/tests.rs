@@ -179,13 +179,13 @@ fn albedo_is_at_most_one_for_the_energy_conserving_models() {
     for shininess in [1.0, 9.0, 100.0, 1e4, 1e7] {
         let (kd, ks) = (0.0, 1.0);
         cases.push((
-            Brdf::BlinnPhongNormalized { kd, ks, shininess },
+            Brdf::BlinnPhongConserving { kd, ks, shininess },
             Lobe::Mirror,
             0.0,
         ));
     }
     cases.push((
-        Brdf::BlinnPhongNormalized {
+        Brdf::BlinnPhongConserving {
             kd: 0.5,
             ks: 0.5,
             shininess: 32.0,
@@ -242,7 +242,7 @@ fn albedo_is_at_most_one_for_the_energy_conserving_models() {
         let exact = match brdf {
             Brdf::LambertBrdf { .. }
             | Brdf::PhongNormalized { .. }
-            | Brdf::BlinnPhongNormalized { .. }
+            | Brdf::BlinnPhongConserving { .. }
             | Brdf::Retroreflective { .. } => Some(1.0),
             _ => None,
         };
@@ -273,21 +273,31 @@ fn sharp_microfacet_lobes_keep_nearly_all_energy_at_normal_view() {
 }
 
 #[test]
-fn blinn_phong_shortcut_factor_gains_energy() {
-    // (n + 8)/(8π) instead of the exact c(n): at normal view and n = 9 the
-    // albedo is (n + 8)/(8π c(n)) = 1.0752, which is why c(n) is used.
+fn blinn_phong_textbook_factor_gains_energy() {
+    // (n + 8)/(8π) (`blinn-phong-normalized`, as the course spells it)
+    // instead of the exact c(n) (`blinn-phong-conserving`): at normal view
+    // the albedo is (n + 8)/(8π c(n)): 1.0752 at n = 9, 1.018 at n = 100,
+    // 1.002 at n = 1000; the exact factor gives 1.
     let q = Quadrature::standard();
-    let n = 9.0f32;
-    let exact = Brdf::BlinnPhongNormalized {
-        kd: 0.0,
-        ks: 1.0,
-        shininess: n,
-    };
-    let a = albedo(&q, &exact, Lobe::Mirror, view(0.0), Vec3::X);
-    let shortcut = a * f64::from((n + 8.0) / (8.0 * std::f32::consts::PI))
-        / f64::from(blinn_phong_normalization(n));
-    assert!((a - 1.0).abs() < 1e-5, "exact factor: {a}");
-    assert!((shortcut - 1.0752).abs() < 1e-4, "shortcut: {shortcut}");
+    for (n, want) in [(9.0f32, 1.0752), (100.0, 1.018), (1000.0, 1.002)] {
+        let exact = Brdf::BlinnPhongConserving {
+            kd: 0.0,
+            ks: 1.0,
+            shininess: n,
+        };
+        let textbook = Brdf::BlinnPhongNormalized {
+            kd: 0.0,
+            ks: 1.0,
+            shininess: n,
+        };
+        let a = albedo(&q, &exact, Lobe::Mirror, view(0.0), Vec3::X);
+        let b = albedo(&q, &textbook, Lobe::Mirror, view(0.0), Vec3::X);
+        let predicted = f64::from((n + 8.0) / (8.0 * std::f32::consts::PI))
+            / f64::from(blinn_phong_normalization(n));
+        assert!((a - 1.0).abs() < 1e-5, "exact factor at n = {n}: {a}");
+        assert!((b - predicted).abs() < 1e-5, "n = {n}: {b} vs {predicted}");
+        assert!((b - want).abs() < 1e-3, "n = {n}: textbook {b}");
+    }
 }
 
 #[test]
@@ -391,6 +401,8 @@ fn any_brdf() -> impl Strategy<Value = Brdf> {
         unit_param().prop_map(|albedo| Brdf::LambertBrdf { albedo }),
         (unit_param(), unit_param(), exponent_param())
             .prop_map(|(kd, ks, shininess)| Brdf::PhongNormalized { kd, ks, shininess }),
+        (unit_param(), unit_param(), exponent_param())
+            .prop_map(|(kd, ks, shininess)| Brdf::BlinnPhongConserving { kd, ks, shininess }),
         (unit_param(), unit_param(), exponent_param())
             .prop_map(|(kd, ks, shininess)| Brdf::BlinnPhongNormalized { kd, ks, shininess }),
         (unit_param(), sigma_param()).prop_map(|(albedo, sigma)| Brdf::OrenNayar { albedo, sigma }),
@@ -513,7 +525,7 @@ fn the_lectures_phong_and_blinn_phong_are_not_reciprocal() {
             ks: 1.0,
             shininess: 8.0,
         },
-        Brdf::BlinnPhongNormalized {
+        Brdf::BlinnPhongConserving {
             kd: 0.0,
             ks: 1.0,
             shininess: 8.0,
@@ -694,7 +706,7 @@ fn samples() -> Vec<Brdf> {
             ks: 0.4,
             shininess: 32.0,
         },
-        Brdf::BlinnPhongNormalized {
+        Brdf::BlinnPhongConserving {
             kd: 0.6,
             ks: 0.4,
             shininess: 64.0,
@@ -729,7 +741,7 @@ fn names_are_the_command_line_spellings() {
         [
             "lambert-brdf",
             "phong-normalized",
-            "blinn-phong-normalized",
+            "blinn-phong-conserving",
             "oren-nayar",
             "cook-torrance",
             "ward",
@@ -772,12 +784,12 @@ fn validate_accepts_the_valid_ranges_and_names_what_is_wrong() {
             "phong-normalized: kd must be in [0, 1], got NaN",
         ),
         (
-            Brdf::BlinnPhongNormalized {
+            Brdf::BlinnPhongConserving {
                 kd: 0.1,
                 ks: 0.1,
                 shininess: 2e7,
             },
-            "blinn-phong-normalized: shininess must be in [0, 10000000], got 20000000",
+            "blinn-phong-conserving: shininess must be in [0, 10000000], got 20000000",
         ),
         (
             Brdf::OrenNayar {
