@@ -14,6 +14,7 @@ mod material;
 mod model;
 mod phong;
 mod radiance;
+pub mod seasons;
 
 pub use blinn_phong::blinn_phong;
 pub use fastmath::{exp_neg, ln_1m, pow_1m};
