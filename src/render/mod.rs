@@ -2,6 +2,7 @@
 
 mod adaptive;
 pub mod camera;
+pub mod diagram;
 mod film;
 mod frame;
 mod kernel;
