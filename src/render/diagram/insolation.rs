@@ -13,9 +13,12 @@ pub struct InsolationParams<'a> {
     pub title: &'a str,
     /// One `(label, points)` per curve; points are `(latitude in degrees,
     /// Q in W/m²)`, latitudes in [−90, 90] and in any order (they are
-    /// plotted in the order given), Q finite. 1..=12 curves of ≥ 2 points.
+    /// plotted in the order given), |Q| ≤ 10¹². 1..=12 curves of ≥ 2 points.
     pub series: &'a [(&'a str, Vec<(f64, f64)>)],
 }
+
+/// The largest |Q| plotted: keeps the axis arithmetic finite.
+const MAX_Q: f64 = 1e12;
 
 /// A "nice" tick step (1, 2 or 5 × 10^k) giving about `target` intervals
 /// over `span`.
@@ -66,10 +69,14 @@ pub fn insolation(
             ));
         }
         for (k, &(lat, q)) in points.iter().enumerate() {
-            if !(lat.is_finite() && (-90.0..=90.0).contains(&lat) && q.is_finite()) {
+            if !(lat.is_finite()
+                && (-90.0..=90.0).contains(&lat)
+                && q.is_finite()
+                && q.abs() <= MAX_Q)
+            {
                 return Err(DiagramError::param(
                     format!("series[{i}] point {k}"),
-                    "a latitude in [-90, 90] and a finite Q",
+                    "a latitude in [-90, 90] and a Q with |Q| ≤ 1e12",
                     format!("({lat}, {q})"),
                 ));
             }
