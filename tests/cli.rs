@@ -687,3 +687,158 @@ fn insolation_prints_the_daily_mean() {
         assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
     }
 }
+
+#[test]
+fn every_brdf_model_renders() {
+    let dir = tempdir();
+    let base = pfm(dir.path(), &["--size", "24"]);
+    for model in [
+        "lambert-brdf",
+        "phong-normalized",
+        "blinn-phong-normalized",
+        "blinn-phong-conserving",
+        "oren-nayar",
+        "cook-torrance",
+        "ward",
+        "retroreflective",
+    ] {
+        let f = film(dir.path(), &["--model", model, "--size", "24"]);
+        assert!(
+            f.pixels()
+                .iter()
+                .flatten()
+                .all(|c| c.is_finite() && *c >= 0.0)
+        );
+        assert!(
+            pfm(dir.path(), &["--model", model, "--size", "24"]) != base,
+            "{model}"
+        );
+    }
+    // The parameters reach the model.
+    let rough = pfm(
+        dir.path(),
+        &["--model", "cook-torrance", "--alpha", "0.6", "--size", "24"],
+    );
+    let smooth = pfm(
+        dir.path(),
+        &[
+            "--model",
+            "cook-torrance",
+            "--alpha",
+            "0.05",
+            "--size",
+            "24",
+        ],
+    );
+    assert!(rough != smooth);
+}
+
+#[test]
+fn meshes_and_maps_render() {
+    let dir = tempdir();
+    let exact = film(dir.path(), &["--size", "48"]);
+    for args in [
+        &["--mesh", "uv:8", "--shading", "gouraud"][..],
+        &["--mesh", "uv:8", "--shading", "flat"],
+        &["--mesh", "ico:2", "--no-renormalize"],
+        &[
+            "--mesh",
+            "uv:12",
+            "--shading",
+            "flat",
+            "--normal-map",
+            "high-poly",
+        ],
+        &["--bump", "ridges", "--bump-strength", "0.1"],
+        &["--normal-map", "textures/bumps_normal.png"],
+        &[
+            "--normal-map",
+            "textures/bumps_normal.png",
+            "--normal-map-y-down",
+        ],
+    ] {
+        let mut argv = args.to_vec();
+        argv.extend_from_slice(&["--size", "48"]);
+        let f = film(dir.path(), &argv);
+        assert!(
+            f.max_abs_diff(&exact) > 0.01,
+            "{args:?} changes the picture"
+        );
+    }
+    // A height map given as a path that exists is read from there.
+    let assets = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/textures/noise_height.png"
+    );
+    let by_path = pfm(dir.path(), &["--bump", assets, "--size", "32"]);
+    let by_name = pfm(
+        dir.path(),
+        &["--bump", "textures/noise_height.png", "--size", "32"],
+    );
+    assert!(by_path == by_name);
+}
+
+#[test]
+fn diagrams_are_written_as_png() {
+    let dir = tempdir();
+    for kind in [
+        "gonio",
+        "lobes",
+        "vectors",
+        "cube",
+        "insolation",
+        "ptm-error",
+    ] {
+        let name = format!("{kind}.png");
+        let r = render_ok(
+            dir.path(),
+            &["--diagram", kind, "--size", "320x240", "--out", &name],
+        );
+        assert!(
+            r.stdout.contains(&format!("{kind} diagram")),
+            "{}",
+            r.stdout
+        );
+        let img = image::open(dir.path().join(&name))
+            .expect("a PNG")
+            .to_rgba8();
+        assert_eq!(img.dimensions(), (320, 240));
+        let ink = img.pixels().filter(|p| p[0] < 128).count();
+        assert!(ink > 100, "{kind}: {ink} dark pixels");
+    }
+    let oren = render_ok(
+        dir.path(),
+        &[
+            "--diagram",
+            "gonio",
+            "--model",
+            "oren-nayar",
+            "--theta-i",
+            "60",
+            "--out",
+            "on.png",
+        ],
+    );
+    assert!(oren.stdout.starts_with("wrote on.png"));
+}
+
+bad! {
+    model_unknown_brdf: ["--model", "disney", "--size", "16", "--out", "x.png"] => "--model", 2;
+    albedo_above_one: ["--model", "oren-nayar", "--albedo", "1.5", "--size", "16", "--out", "x.png"] => "--albedo", 2;
+    alpha_zero: ["--model", "cook-torrance", "--alpha", "0", "--size", "16", "--out", "x.png"] => "--alpha", 2;
+    f0_negative: ["--model", "cook-torrance", "--f0", "-0.1", "--size", "16", "--out", "x.png"] => "--f0", 2;
+    normalized_kd_above_one: ["--model", "phong-normalized", "--kd", "1.5", "--size", "16", "--out", "x.png"] => "--model", 2;
+    mesh_odd_uv: ["--mesh", "uv:7", "--size", "16", "--out", "x.png"] => "--mesh", 2;
+    mesh_unknown: ["--mesh", "cube:2", "--size", "16", "--out", "x.png"] => "--mesh", 2;
+    mesh_too_fine: ["--mesh", "ico:9", "--size", "16", "--out", "x.png"] => "--mesh", 2;
+    shading_unknown: ["--mesh", "uv:8", "--shading", "toon", "--size", "16", "--out", "x.png"] => "--shading", 2;
+    bump_unknown: ["--bump", "waves", "--size", "16", "--out", "x.png"] => "--bump", 2;
+    bump_missing_file: ["--bump", "nowhere.png", "--size", "16", "--out", "x.png"] => "--bump", 2;
+    bump_outside_assets: ["--bump", "../Cargo.png", "--size", "16", "--out", "x.png"] => "--bump", 2;
+    bump_strength_negative: ["--bump", "bumps", "--bump-strength", "-1", "--size", "16", "--out", "x.png"] => "--bump-strength", 2;
+    normal_map_missing: ["--normal-map", "none.png", "--size", "16", "--out", "x.png"] => "--normal-map", 2;
+    diagram_unknown: ["--diagram", "pie", "--size", "16", "--out", "x.png"] => "--diagram", 2;
+    diagram_as_pfm: ["--diagram", "lobes", "--size", "16", "--out", "x.pfm"] => "--out", 2;
+    diagram_theta_90: ["--diagram", "gonio", "--theta-i", "90", "--size", "16", "--out", "x.png"] => "--theta-i", 2;
+    diagram_day_zero: ["--diagram", "insolation", "--day", "0", "--size", "16", "--out", "x.png"] => "--day", 2;
+}

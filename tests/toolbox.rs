@@ -348,6 +348,74 @@ mod sweep {
         ]
     }
 
+    fn brdf() -> impl Strategy<Value = Option<shadelab::shade::brdf::Brdf>> {
+        use shadelab::shade::brdf::Brdf;
+        let a = prop_oneof![Just(1e-4f32), Just(10.0f32), 1e-4f32..2.0];
+        let u = prop_oneof![Just(0.0f32), Just(1.0f32), 0.0f32..1.0];
+        proptest::option::of(prop_oneof![
+            (u.clone(), 0.0f32..3.0).prop_map(|(albedo, sigma)| Brdf::OrenNayar { albedo, sigma }),
+            (a.clone(), u.clone()).prop_map(|(alpha, f0)| Brdf::CookTorrance { alpha, f0 }),
+            (u.clone(), u.clone(), a.clone(), a).prop_map(|(rho_d, rho_s, alpha_x, alpha_y)| {
+                Brdf::Ward {
+                    rho_d,
+                    rho_s,
+                    alpha_x,
+                    alpha_y,
+                }
+            }),
+            (
+                u.clone(),
+                u.clone(),
+                prop_oneof![Just(0.0f32), Just(1e7f32), 0.0f32..100.0]
+            )
+                .prop_map(|(kd, ks, shininess)| Brdf::BlinnPhongNormalized {
+                    kd,
+                    ks,
+                    shininess
+                }),
+            (u.clone(), u, 0.0f32..1e3).prop_map(|(albedo, weight, exponent)| {
+                Brdf::Retroreflective {
+                    albedo,
+                    weight,
+                    exponent,
+                }
+            }),
+        ])
+    }
+
+    fn bump() -> impl Strategy<Value = Option<shadelab::render::BumpSpec>> {
+        proptest::option::of(
+            (
+                prop_oneof![Just("bumps"), Just("ridges"), Just("noise")],
+                prop_oneof![Just(0.0f32), Just(1e6f32), 0.0f32..2.0],
+            )
+                .prop_map(|(source, strength)| shadelab::render::BumpSpec {
+                    source: source.to_string(),
+                    strength,
+                }),
+        )
+    }
+
+    fn mesh() -> impl Strategy<Value = Option<shadelab::render::MeshSpec>> {
+        use shadelab::render::mesh::Shading;
+        proptest::option::of(
+            (
+                prop_oneof![Just("uv:4"), Just("uv:8"), Just("ico:0"), Just("ico:2")],
+                prop_oneof![
+                    Just(Shading::Flat),
+                    Just(Shading::Gouraud),
+                    Just(Shading::Phong)
+                ],
+                any::<bool>(),
+            )
+                .prop_map(|(m, shading, renormalize)| shadelab::render::MeshSpec {
+                    mesh: m.to_string(),
+                    shading,
+                    renormalize,
+                }),
+        )
+    }
+
     fn scale() -> impl Strategy<Value = f32> {
         prop_oneof![
             Just(1e-6f32),
@@ -362,7 +430,9 @@ mod sweep {
 
         /// Every pixel finite and ≥ 0 for valid parameters: any view and
         /// projection, spot half-angles 0° to 180°, scales 1e-6 to 1e6, the
-        /// plane, attenuation from lights at the surface.
+        /// plane, attenuation from lights at the surface, every BRDF at the
+        /// ends of its ranges, bump strengths 0 to 1e6, meshes in every
+        /// shading mode with and without renormalisation.
         #[test]
         fn every_toolbox_pixel_is_finite_and_non_negative(
             lights in proptest::collection::vec(light(), 1..3),
@@ -376,6 +446,7 @@ mod sweep {
             model in prop_oneof![Just(Model::Lambert), Just(Model::Phong), Just(Model::BlinnPhong)],
             shininess in prop_oneof![Just(0.0f32), Just(1e7), 0.0f32..1000.0],
             aa in any::<bool>(),
+            (brdf, bump, mesh) in (brdf(), bump(), mesh()),
         ) {
             let scene = Scene {
                 material: Material { shininess, ..Material::default() },
@@ -389,13 +460,17 @@ mod sweep {
                     } else {
                         NormalTransform::InverseTranspose
                     },
+                    bump,
+                    mesh,
                     ..Object::default()
                 },
+                brdf,
                 plane,
                 attenuation,
                 ..Scene::default()
             };
             prop_assert!(scene.validate().is_ok(), "{:?}", scene.validate());
+            prop_assert!(shadelab::render::check_assets(&scene).is_ok());
             let pixel = if aa { PixelMode::Aa } else { PixelMode::Centre };
             let film = render(&scene, &RenderSettings::new(12, 10).with_pixel(pixel));
             for p in film.pixels() {
@@ -473,5 +548,354 @@ mod supersampling {
         println!("toolbox aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
         assert!(rms < 2e-3, "{rms}");
         assert!(worst < 4e-2, "{worst}");
+    }
+}
+
+mod brdfs {
+    use super::*;
+    use shadelab::shade::brdf::Brdf;
+    use std::f64::consts::PI;
+
+    /// Renders `brdf` on the lab sphere (ka = 0, white, E = 1) with light
+    /// `l` at pixel centres and compares with `exact(N, L, V)` (the radiance
+    /// f·E·cos θi in f64) wherever N·V ≥ `min_nv`. Returns the worst error.
+    fn against(
+        brdf: Brdf,
+        l: DVec3,
+        min_nv: f64,
+        exact: impl Fn(DVec3, DVec3, DVec3) -> f64,
+    ) -> f64 {
+        let scene = Scene {
+            material: material(0.0, 1.0, 1.0, 1.0),
+            brdf: Some(brdf),
+            lights: vec![Light::Directional {
+                direction: l.as_vec3(),
+                color: Vec3::ONE,
+            }],
+            ..Scene::default()
+        };
+        let film = centre_render(&scene, SIZE);
+        let v = DVec3::Z;
+        let mut worst = 0.0f64;
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let (x, y) = centre(i, j, SIZE);
+                let r2 = x * x + y * y;
+                if r2 > 1.0 || (1.0 - r2).sqrt() < min_nv {
+                    continue;
+                }
+                let n = DVec3::new(x, y, (1.0 - r2).sqrt());
+                let want = if n.dot(l) > 0.0 { exact(n, l, v) } else { 0.0 };
+                worst = worst.max((f64::from(film.get(i, j)[0]) - want).abs());
+            }
+        }
+        worst
+    }
+
+    /// Cook-Torrance with f0 = 1 (F = 1) and α = 0.3, against the closed
+    /// form D·G/(4(N·L)(N·V))·(N·L) in f64: GGX D = α²/(π((N·H)²(α²−1)+1)²),
+    /// Smith G1(v) = 2/(1 + √(1 + α² tan²θv)). Bound 1e-4 at pixel centres.
+    #[test]
+    fn cook_torrance_matches_the_closed_form() {
+        let a: f64 = 0.3;
+        let g1 = |c: f64| {
+            let tan2 = (1.0 - c * c) / (c * c);
+            2.0 / (1.0 + (1.0 + a * a * tan2).sqrt())
+        };
+        for l in [
+            DVec3::Z,
+            DVec3::ONE.normalize(),
+            DVec3::new(0.8, -0.2, 0.4).normalize(),
+        ] {
+            let worst = against(
+                Brdf::CookTorrance {
+                    alpha: 0.3,
+                    f0: 1.0,
+                },
+                l,
+                0.02,
+                |n, l, v| {
+                    let h = (l + v).normalize();
+                    let (nl, nv, nh) = (n.dot(l), n.dot(v), n.dot(h));
+                    let d = a * a / (PI * (nh * nh * (a * a - 1.0) + 1.0).powi(2));
+                    d * g1(nl) * g1(nv) / (4.0 * nl * nv) * nl
+                },
+            );
+            println!("cook-torrance L = {l}: worst {worst:.2e}");
+            assert!(worst < 1e-4, "{worst}");
+        }
+    }
+
+    /// Oren-Nayar (ρ = 0.8, σ = 0.5) against its formula with angles, away
+    /// from the limb (N·V ≥ 0.1, where tan β stays moderate).
+    #[test]
+    fn oren_nayar_matches_the_formula_away_from_the_limb() {
+        let (rho, s2) = (0.8, 0.25);
+        let (ca, cb) = (1.0 - 0.5 * s2 / (s2 + 0.33), 0.45 * s2 / (s2 + 0.09));
+        for l in [
+            DVec3::ONE.normalize(),
+            DVec3::new(-0.9, 0.1, 0.3).normalize(),
+        ] {
+            let worst = against(
+                Brdf::OrenNayar {
+                    albedo: 0.8,
+                    sigma: 0.5,
+                },
+                l,
+                0.1,
+                |n, l, v| {
+                    let (ti, to) = (n.dot(l).acos(), n.dot(v).acos());
+                    let (alpha, beta) = (ti.max(to), ti.min(to));
+                    let proj = |d: DVec3| d - n * n.dot(d);
+                    let (pi_, po) = (proj(l), proj(v));
+                    let cos_phi = if pi_.length() < 1e-12 || po.length() < 1e-12 {
+                        0.0
+                    } else {
+                        pi_.normalize().dot(po.normalize())
+                    };
+                    rho / PI * (ca + cb * cos_phi.max(0.0) * alpha.sin() * beta.tan()) * ti.cos()
+                },
+            );
+            println!("oren-nayar L = {l}: worst {worst:.2e}");
+            assert!(worst < 1e-4, "{worst}");
+        }
+    }
+
+    /// Lambert as a BRDF is the lecture's Lambert divided by π.
+    #[test]
+    fn lambert_brdf_is_lambert_over_pi() {
+        let l = DVec3::new(0.3, 0.5, 0.8).normalize();
+        let worst = against(Brdf::LambertBrdf { albedo: 1.0 }, l, 0.0, |n, l, _| {
+            n.dot(l) / PI
+        });
+        assert!(worst < 1e-6, "{worst}");
+    }
+}
+
+mod meshes {
+    use super::*;
+    use shadelab::render::MeshSpec;
+    use shadelab::render::mesh::Shading;
+
+    fn mesh_scene(mesh: &str, shading: Shading, base: &Scene) -> Scene {
+        Scene {
+            object: Object {
+                mesh: Some(MeshSpec {
+                    mesh: mesh.to_string(),
+                    shading,
+                    renormalize: true,
+                }),
+                ..Object::default()
+            },
+            ..base.clone()
+        }
+    }
+
+    /// Phong shading on ico:5 at 256², through the whole renderer, within
+    /// 1/255 of the exact sphere in pixels well inside the silhouette
+    /// (x² + y² ≤ 0.8²), for n ≤ 100.
+    #[test]
+    fn phong_shading_on_ico5_is_the_sphere() {
+        for (model, n) in [
+            (Model::Phong, 100.0),
+            (Model::BlinnPhong, 100.0),
+            (Model::BlinnPhong, 10.0),
+        ] {
+            let base = Scene {
+                model,
+                material: material(0.1, 0.6, 0.3, n),
+                lights: vec![Light::Directional {
+                    direction: Vec3::ONE.normalize(),
+                    color: Vec3::ONE,
+                }],
+                ..Scene::default()
+            };
+            let exact = centre_render(&base, SIZE);
+            let mesh = centre_render(&mesh_scene("ico:5", Shading::Phong, &base), SIZE);
+            let mut worst = 0.0f32;
+            for j in 0..SIZE {
+                for i in 0..SIZE {
+                    let (x, y) = centre(i, j, SIZE);
+                    if x * x + y * y > 0.64 {
+                        continue;
+                    }
+                    for c in 0..3 {
+                        worst = worst.max((mesh.get(i, j)[c] - exact.get(i, j)[c]).abs());
+                    }
+                }
+            }
+            println!("ico:5 {model} n = {n}: worst {worst:.2e}");
+            assert!(worst < 1.0 / 255.0, "{worst}");
+        }
+    }
+
+    /// Gouraud on uv:8 with the highlight between vertices: H points at the
+    /// middle of a quad, and the interpolated colour reaches less than half
+    /// the exact peak (measured: 0.0000 against 0.9989 at n = 200); Phong
+    /// shading on the same mesh finds it.
+    #[test]
+    fn gouraud_misses_a_highlight_between_vertices() {
+        // uv:8: meridians every 45° (φ = 0 faces +z), rings every 45° of
+        // latitude. The middle of the quad between φ ∈ [0°, 45°] and
+        // latitude ∈ [0°, 45°] is at φ = 22.5°, latitude 22.5°.
+        let (phi, lat) = (22.5f64.to_radians(), 22.5f64.to_radians());
+        let h = DVec3::new(lat.cos() * phi.sin(), lat.sin(), lat.cos() * phi.cos());
+        // L = 2(H·V)H − V makes H the half vector for V = +z.
+        let l = (2.0 * h.z * h - DVec3::Z).normalize();
+        let base = Scene {
+            material: material(0.0, 0.0, 1.0, 200.0),
+            lights: vec![Light::Directional {
+                direction: l.as_vec3(),
+                color: Vec3::ONE,
+            }],
+            ..Scene::default()
+        };
+        let peak = |f: &Film| f.pixels().iter().map(|p| p[0]).fold(0.0f32, f32::max);
+        let exact = peak(&centre_render(&base, SIZE));
+        let gouraud = peak(&centre_render(
+            &mesh_scene("uv:8", Shading::Gouraud, &base),
+            SIZE,
+        ));
+        let phong = peak(&centre_render(
+            &mesh_scene("uv:8", Shading::Phong, &base),
+            SIZE,
+        ));
+        println!("uv:8 peaks: exact {exact:.4}, Gouraud {gouraud:.4}, Phong {phong:.4}");
+        assert!(exact > 0.99);
+        assert!(gouraud < 0.5 * exact, "{gouraud}");
+        assert!(phong > 0.9 * exact, "{phong}");
+    }
+}
+
+mod maps {
+    use super::*;
+    use shadelab::render::mesh::Shading;
+    use shadelab::render::{BumpSpec, HIGH_POLY, MeshSpec, NormalMapSpec};
+    use shadelab::shade::brdf::Brdf;
+
+    /// Looking straight down the y axis at a 33² image, the centre pixel's
+    /// ray meets the sphere exactly at its north pole, where the (u, v)
+    /// frame degenerates: bump maps, normal maps and Ward's tangent stay
+    /// finite there, and bump strength 0 is the plain sphere.
+    #[test]
+    fn maps_are_finite_at_the_exact_pole() {
+        let top = Camera {
+            view_az: 90.0,
+            view_el: 0.0,
+            ..Camera::default()
+        };
+        let plain = Scene {
+            camera: top,
+            lights: vec![Light::directional(Vec3::new(0.2, 1.0, 0.3), Vec3::ONE).expect("unit")],
+            ..Scene::default()
+        };
+        let n = 33;
+        let reference = centre_render(&plain, n);
+        let mut cases = Vec::new();
+        for source in ["bumps", "ridges", "noise", "textures/noise_height.png"] {
+            for strength in [0.0, 0.03, 1.0, 1e6] {
+                let mut s = plain.clone();
+                s.object.bump = Some(BumpSpec {
+                    source: source.to_string(),
+                    strength,
+                });
+                cases.push((format!("bump {source} × {strength}"), s));
+            }
+        }
+        for file in ["textures/bumps_normal.png", HIGH_POLY] {
+            let mut s = plain.clone();
+            s.object.normal_map = Some(NormalMapSpec {
+                file: file.to_string(),
+                y_down: false,
+            });
+            cases.push((format!("normal map {file}"), s));
+        }
+        let mut ward = plain.clone();
+        ward.brdf = Some(Brdf::Ward {
+            rho_d: 0.3,
+            rho_s: 0.5,
+            alpha_x: 0.05,
+            alpha_y: 0.3,
+        });
+        cases.push(("ward".to_string(), ward));
+        let mut mesh = plain.clone();
+        mesh.object.mesh = Some(MeshSpec {
+            mesh: "uv:16".to_string(),
+            shading: Shading::Phong,
+            renormalize: true,
+        });
+        mesh.object.bump = Some(BumpSpec {
+            source: "noise".to_string(),
+            strength: 0.1,
+        });
+        cases.push(("mesh + bump".to_string(), mesh));
+        for (name, scene) in &cases {
+            shadelab::render::check_assets(scene).unwrap_or_else(|e| panic!("{name}: {e}"));
+            for pixel in [PixelMode::Centre, PixelMode::Aa] {
+                let film = render(scene, &RenderSettings::new(n, n).with_pixel(pixel));
+                for p in film.pixels() {
+                    assert!(
+                        p.iter().all(|c| c.is_finite() && *c >= 0.0),
+                        "{name}: {p:?}"
+                    );
+                }
+                if name.ends_with("× 0") && pixel == PixelMode::Centre {
+                    assert_eq!(film.max_abs_diff(&reference), 0.0, "{name}");
+                }
+            }
+        }
+        let pole = reference.get(16, 16);
+        assert!(pole[0] > 0.5, "the pole is lit: {pole:?}");
+    }
+
+    /// The lecture's point: a low-polygon mesh with a normal map baked from
+    /// the high-polygon model looks like the high-polygon mesh. uv:12 flat
+    /// with the high-poly normals against ico:5 Phong, and uv:12 flat alone:
+    /// inside the silhouette (r ≤ 0.9) the mapped mesh is far closer
+    /// (measured RMS 0.017 against 0.115). What is left is where the flat
+    /// face sits inside the sphere: a pixel sees the face at a point whose
+    /// direction from the centre, and so its mapped normal, is not quite the
+    /// sphere's normal under that pixel.
+    #[test]
+    fn low_poly_with_a_normal_map_looks_high_poly() {
+        let base = Scene::default();
+        let with = |mesh: &str, shading: Shading, map: Option<&str>| {
+            let mut s = base.clone();
+            s.object.mesh = Some(MeshSpec {
+                mesh: mesh.to_string(),
+                shading,
+                renormalize: true,
+            });
+            s.object.normal_map = map.map(|f| NormalMapSpec {
+                file: f.to_string(),
+                y_down: false,
+            });
+            centre_render(&s, SIZE)
+        };
+        let high = with("ico:5", Shading::Phong, None);
+        let low = with("uv:12", Shading::Flat, None);
+        let mapped = with("uv:12", Shading::Flat, Some(HIGH_POLY));
+        let rms_inside = |a: &Film, b: &Film| {
+            let (mut sq, mut count) = (0.0f64, 0);
+            for j in 0..SIZE {
+                for i in 0..SIZE {
+                    let (x, y) = centre(i, j, SIZE);
+                    if x * x + y * y > 0.9 * 0.9 {
+                        continue;
+                    }
+                    for c in 0..3 {
+                        sq += f64::from(a.get(i, j)[c] - b.get(i, j)[c]).powi(2);
+                    }
+                    count += 3;
+                }
+            }
+            (sq / f64::from(count)).sqrt()
+        };
+        let (e_low, e_mapped) = (rms_inside(&low, &high), rms_inside(&mapped, &high));
+        println!(
+            "vs ico:5 Phong, r ≤ 0.9: uv:12 flat RMS {e_low:.4}, uv:12 + normal map RMS {e_mapped:.4}"
+        );
+        assert!(e_mapped < 0.2 * e_low, "{e_mapped} vs {e_low}");
+        assert!(e_mapped < 0.025, "{e_mapped}");
     }
 }

@@ -11,11 +11,14 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, Parser, Subcommand};
 use parse::{Rgb, Size};
 use shadelab::render::camera::Camera;
+use shadelab::render::mesh::Shading;
+use shadelab::render::slides::{DiagramKind, DiagramRequest};
 use shadelab::render::{
-    DEFAULT_TOLERANCE, Film, FilmError, FilmFormat, NormalTransform, Object, PixelMode,
-    RenderSettings, Renderer, Scene,
+    BumpSpec, DEFAULT_TOLERANCE, Film, FilmError, FilmFormat, MeshSpec, NormalMapSpec,
+    NormalTransform, Object, PixelMode, RenderSettings, Renderer, Scene,
 };
-use shadelab::{Light, Material, Model};
+use shadelab::shade::brdf::Brdf;
+use shadelab::{Light, Material};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -85,10 +88,61 @@ pub fn insolation(args: &InsolationArgs) -> Result<String, CliError> {
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Reflection model: lambert, phong or blinn-phong.
+    /// Reflection model: the lecture's lambert, phong or blinn-phong
+    /// (kd·max(0,N·L) + ks·(R·V)^n or ks·(N·H)^n, no π), or a physically
+    /// based BRDF, the light colour read as the irradiance E:
+    /// lambert-brdf (ρ/π, --albedo), phong-normalized and
+    /// blinn-phong-normalized (kd/π + ks·(n+2)/2π·(R·V)^n, or
+    /// ks·(n+8)/8π·(N·H)^n), blinn-phong-conserving (the exact factor, which
+    /// never gains energy), oren-nayar (--albedo, --sigma), cook-torrance
+    /// (--alpha, --f0), ward (kd, ks, --alpha-x, --alpha-y),
+    /// retroreflective (--albedo, --retro-weight, --retro-exponent).
     #[arg(long, value_name = "MODEL", value_parser = parse::model,
-          default_value_t = Scene::default().model, help_heading = "Shading")]
-    pub model: Model,
+          default_value_t = parse::ModelChoice::Lecture(Scene::default().model),
+          help_heading = "Shading")]
+    pub model: parse::ModelChoice,
+
+    /// Albedo ρ of lambert-brdf, oren-nayar and retroreflective, 0 to 1.
+    #[arg(long, value_name = "F", value_parser = parse::unit, allow_hyphen_values = true, default_value_t = 0.8,
+          help_heading = "BRDF")]
+    pub albedo: f32,
+
+    /// Oren-Nayar roughness σ in radians (the facets' slope deviation), ≥ 0.
+    #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true, default_value_t = 0.3,
+          help_heading = "BRDF")]
+    pub sigma: f32,
+
+    /// Cook-Torrance GGX α (the parameter itself, not a perceptual
+    /// roughness), 1e-4 to 10.
+    #[arg(long, value_name = "F", value_parser = parse::roughness, allow_hyphen_values = true, default_value_t = 0.3,
+          help_heading = "BRDF")]
+    pub alpha: f32,
+
+    /// Cook-Torrance reflectance at normal incidence f0 (Schlick), 0 to 1;
+    /// 1 gives F = 1.
+    #[arg(long, value_name = "F", value_parser = parse::unit, allow_hyphen_values = true, default_value_t = 0.9,
+          help_heading = "BRDF")]
+    pub f0: f32,
+
+    /// Ward roughness along the tangent (east on the sphere), 1e-4 to 10.
+    #[arg(long, value_name = "F", value_parser = parse::roughness, allow_hyphen_values = true, default_value_t = 0.08,
+          help_heading = "BRDF")]
+    pub alpha_x: f32,
+
+    /// Ward roughness along the bitangent (north), 1e-4 to 10.
+    #[arg(long, value_name = "F", value_parser = parse::roughness, allow_hyphen_values = true, default_value_t = 0.3,
+          help_heading = "BRDF")]
+    pub alpha_y: f32,
+
+    /// Weight w of the retroreflective lobe, 0 to 1.
+    #[arg(long, value_name = "F", value_parser = parse::unit, allow_hyphen_values = true, default_value_t = 0.6,
+          help_heading = "BRDF")]
+    pub retro_weight: f32,
+
+    /// Exponent m of the retroreflective lobe max(0, ωi·ωo)^m, 0 to 1e7.
+    #[arg(long, value_name = "F", value_parser = parse::shininess, allow_hyphen_values = true, default_value_t = 20.0,
+          help_heading = "BRDF")]
+    pub retro_exponent: f32,
 
     /// Ambient reflection coefficient ka (finite, ≥ 0).
     #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true,
@@ -216,6 +270,78 @@ pub struct RenderArgs {
     /// sun shines from the left.
     #[arg(long, value_name = "N", value_parser = parse::day, help_heading = "Scene")]
     pub earth: Option<u32>,
+
+    /// Draw a tessellated sphere with the triangle rasteriser: uv:N (N
+    /// longitude segments, N/2 rings, N even) or ico:N (the icosahedron
+    /// subdivided N times, 20·4^N triangles, N ≤ 8).
+    #[arg(long, value_name = "uv:N|ico:N", value_parser = parse::mesh, help_heading = "Mesh")]
+    pub mesh: Option<String>,
+
+    /// Which normal a mesh is lit with: flat (face normals), gouraud
+    /// (lighting at the vertices, colour interpolated) or phong (normal
+    /// interpolated, lighting per pixel).
+    #[arg(long, value_name = "MODE", value_parser = |s: &str| s.parse::<Shading>(),
+          default_value = "phong", help_heading = "Mesh")]
+    pub shading: Shading,
+
+    /// Phong shading without renormalising the interpolated normal, to show
+    /// the darkening between vertices it causes.
+    #[arg(long, help_heading = "Mesh")]
+    pub no_renormalize: bool,
+
+    /// Bump-map the sphere: bumps, ridges, noise, or a PNG height map
+    /// (linear grey; a path, or a name under assets/).
+    #[arg(long, value_name = "NAME|FILE.png", help_heading = "Maps")]
+    pub bump: Option<String>,
+
+    /// How far the height map moves the surface, in object units, ≥ 0.
+    #[arg(long, value_name = "F", value_parser = parse::coefficient, allow_hyphen_values = true,
+          default_value_t = shadelab::render::texture::DEFAULT_STRENGTH, help_heading = "Maps")]
+    pub bump_strength: f32,
+
+    /// A tangent-space normal map (PNG, linear RGB, +Y up as OpenGL
+    /// expects), or high-poly: the exact sphere's normals, as a map baked
+    /// from the high-polygon model gives a --mesh.
+    #[arg(long, value_name = "FILE.png|high-poly", help_heading = "Maps")]
+    pub normal_map: Option<String>,
+
+    /// The normal map's green channel points down (DirectX) instead of up.
+    #[arg(long, help_heading = "Maps")]
+    pub normal_map_y_down: bool,
+
+    /// Draw a diagram instead of the scene (PNG only): gonio (the scene's
+    /// model in the plane of incidence, at --theta-i), lobes (cos^n α for
+    /// each --lobe-n), vectors (N, L, V, R, H for --theta-i, --theta-o),
+    /// cube (--cube-angle), insolation (each --day), ptm-error (the
+    /// relighting error of a polynomial texture map of the --bump patch).
+    #[arg(long, value_name = "KIND", value_parser = |s: &str| s.parse::<DiagramKind>(),
+          help_heading = "Diagrams")]
+    pub diagram: Option<DiagramKind>,
+
+    /// Incidence angle θi of the light from the normal, degrees in [0, 90).
+    #[arg(long, value_name = "DEG", value_parser = parse::degrees, allow_hyphen_values = true,
+          default_value_t = 30.0, help_heading = "Diagrams")]
+    pub theta_i: f32,
+
+    /// View angle θo from the normal (vectors), degrees in (-90, 90).
+    #[arg(long, value_name = "DEG", value_parser = parse::degrees, allow_hyphen_values = true,
+          default_value_t = 20.0, help_heading = "Diagrams")]
+    pub theta_o: f32,
+
+    /// The cube's rotation (cube), degrees in [0, 90).
+    #[arg(long, value_name = "DEG", value_parser = parse::degrees, allow_hyphen_values = true,
+          default_value_t = 60.0, help_heading = "Diagrams")]
+    pub cube_angle: f32,
+
+    /// A day of the year to plot (insolation), repeatable; default the March
+    /// equinox and both solstices.
+    #[arg(long, value_name = "N", value_parser = parse::day, allow_hyphen_values = true, help_heading = "Diagrams")]
+    pub day: Vec<u32>,
+
+    /// An exponent n of the lobe family (lobes), repeatable; default 1, 2,
+    /// 5, 10, 50, 200.
+    #[arg(long, value_name = "F", value_parser = parse::shininess, allow_hyphen_values = true, help_heading = "Diagrams")]
+    pub lobe_n: Vec<f32>,
 
     /// Image size in pixels: W for a square, or WxH; each side 1 to 16384.
     #[arg(long, value_name = "W|WxH", value_parser = parse::size, allow_hyphen_values = true,
@@ -379,7 +505,11 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
             diffuse_color: args.diffuse_color.0,
             specular_color: args.specular_color.0,
         },
-        model: args.model,
+        model: match args.model {
+            parse::ModelChoice::Lecture(m) => m,
+            parse::ModelChoice::Brdf(_) => Scene::default().model,
+        },
+        brdf: brdf(args)?,
         lights: lights(args)?,
         ambient_light: args.ambient.0,
         background: args.background.0,
@@ -397,7 +527,19 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
             scale: args.scale.unwrap_or(glam::Vec3::ONE),
             normals: args.normals,
             earth_day: args.earth,
-            ..Object::default()
+            mesh: args.mesh.as_ref().map(|m| MeshSpec {
+                mesh: m.clone(),
+                shading: args.shading,
+                renormalize: !args.no_renormalize,
+            }),
+            bump: args.bump.as_ref().map(|b| BumpSpec {
+                source: b.clone(),
+                strength: args.bump_strength,
+            }),
+            normal_map: args.normal_map.as_ref().map(|f| NormalMapSpec {
+                file: f.clone(),
+                y_down: args.normal_map_y_down,
+            }),
         },
         plane: args.plane,
         attenuation: args.attenuation,
@@ -409,7 +551,27 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
         tolerance: args.tolerance,
     };
     // The parsers already enforce all of this; the library has the last word.
-    scene.validate().map_err(CliError::Usage)?;
+    scene.validate().map_err(|e| match &scene.brdf {
+        Some(b) => CliError::Usage(format!("--model {}: {e}", b.name())),
+        None => CliError::Usage(e),
+    })?;
+    shadelab::render::check_assets(&scene).map_err(|e| {
+        let flag = if e.contains("mesh") || e.contains("uv:") || e.contains("ico:") {
+            "--mesh"
+        } else if args
+            .normal_map
+            .as_ref()
+            .is_some_and(|f| e.contains(f.as_str()))
+        {
+            "--normal-map"
+        } else {
+            "--bump"
+        };
+        CliError::Usage(format!("{flag}: {e}"))
+    })?;
+    if args.diagram.is_some() {
+        check_diagram_args(args)?;
+    }
     settings.validate().map_err(CliError::Usage)?;
     match (&args.out, args.repeat) {
         (None, None) => {
@@ -430,6 +592,92 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
         out: args.out.clone(),
         repeat: args.repeat,
     })
+}
+
+/// The BRDF `--model` names, with its parameters from their flags (Ward
+/// and the normalised lobes take kd, ks and the shininess).
+fn brdf(args: &RenderArgs) -> Result<Option<Brdf>, CliError> {
+    let parse::ModelChoice::Brdf(name) = args.model else {
+        return Ok(None);
+    };
+    let (kd, ks, shininess) = (args.kd, args.ks, args.shininess);
+    let b = match name {
+        "lambert-brdf" => Brdf::LambertBrdf {
+            albedo: args.albedo,
+        },
+        "phong-normalized" => Brdf::PhongNormalized { kd, ks, shininess },
+        "blinn-phong-normalized" => Brdf::BlinnPhongNormalized { kd, ks, shininess },
+        "blinn-phong-conserving" => Brdf::BlinnPhongConserving { kd, ks, shininess },
+        "oren-nayar" => Brdf::OrenNayar {
+            albedo: args.albedo,
+            sigma: args.sigma,
+        },
+        "cook-torrance" => Brdf::CookTorrance {
+            alpha: args.alpha,
+            f0: args.f0,
+        },
+        "ward" => Brdf::Ward {
+            rho_d: kd,
+            rho_s: ks,
+            alpha_x: args.alpha_x,
+            alpha_y: args.alpha_y,
+        },
+        "retroreflective" => Brdf::Retroreflective {
+            albedo: args.albedo,
+            weight: args.retro_weight,
+            exponent: args.retro_exponent,
+        },
+        other => {
+            return Err(CliError::Usage(format!("--model: no BRDF named '{other}'")));
+        }
+    };
+    Ok(Some(b))
+}
+
+/// The diagram flags' ranges, and PNG output.
+fn check_diagram_args(args: &RenderArgs) -> Result<(), CliError> {
+    let usage = |m: &str| Err(CliError::Usage(m.to_string()));
+    if !(0.0..90.0).contains(&args.theta_i) {
+        return usage(
+            "--theta-i: expected an incidence angle from 0 up to (not including) 90 degrees",
+        );
+    }
+    if !(args.theta_o > -90.0 && args.theta_o < 90.0) {
+        return usage("--theta-o: expected a view angle strictly between -90 and 90 degrees");
+    }
+    if !(0.0..90.0).contains(&args.cube_angle) {
+        return usage("--cube-angle: expected a rotation from 0 up to (not including) 90 degrees");
+    }
+    if args.lobe_n.len() > 12 {
+        return usage("--lobe-n: expected at most 12 exponents");
+    }
+    if let Some(out) = &args.out
+        && FilmFormat::from_path(out) != Some(FilmFormat::Png)
+    {
+        return usage("--out: a diagram is written as PNG; expected a file name ending in .png");
+    }
+    if args.repeat.is_some() {
+        return usage("--repeat: times the renderer, not diagrams; leave it out with --diagram");
+    }
+    Ok(())
+}
+
+/// The diagram the flags ask for.
+fn diagram_request(args: &RenderArgs, kind: DiagramKind) -> DiagramRequest {
+    let mut req = DiagramRequest {
+        kind,
+        theta_i_deg: f64::from(args.theta_i),
+        theta_o_deg: f64::from(args.theta_o),
+        angle_deg: f64::from(args.cube_angle),
+        ..DiagramRequest::default()
+    };
+    if !args.day.is_empty() {
+        req.days.clone_from(&args.day);
+    }
+    if !args.lobe_n.is_empty() {
+        req.exponents = args.lobe_n.iter().map(|&n| f64::from(n)).collect();
+    }
+    req
 }
 
 /// Fails early, before a long render, when `path` cannot be written. Leaves
@@ -471,6 +719,24 @@ pub fn render(args: &RenderArgs) -> Result<String, CliError> {
         probe_writable(out)?;
     }
     let (w, h) = (plan.settings.width, plan.settings.height);
+    if let (Some(kind), Some(out)) = (args.diagram, &plan.out) {
+        let req = diagram_request(args, kind);
+        let too_big = |_| CliError::Usage(format!("--size: {w}x{h} is too large for a diagram"));
+        let (wu, hu) = (
+            u32::try_from(w).map_err(too_big)?,
+            u32::try_from(h).map_err(too_big)?,
+        );
+        let pixmap = shadelab::render::slides::draw(&req, &plan.scene, wu, hu)
+            .map_err(|e| CliError::Usage(format!("--diagram {}: {e}", kind.name())))?;
+        pixmap
+            .save_png(out)
+            .map_err(|e| CliError::Io(format!("--out: cannot write '{}': {e}", out.display())))?;
+        return Ok(format!(
+            "wrote {} ({w}×{h}, {} diagram)",
+            out.display(),
+            kind.name()
+        ));
+    }
     let mut renderer = Renderer::new();
     let mut film = Film::new(w, h);
     let line = if let Some(n) = plan.repeat {
@@ -655,7 +921,7 @@ mod tests {
         assert_eq!(m.ambient_color, glam::Vec3::X);
         assert_eq!(m.diffuse_color, glam::Vec3::Y);
         assert_eq!(m.specular_color, glam::Vec3::Z);
-        assert_eq!(p.scene.model, Model::Phong);
+        assert_eq!(p.scene.model, shadelab::Model::Phong);
         assert_eq!(p.scene.ambient_light, glam::Vec3::splat(0.5));
         assert_eq!(p.scene.background, glam::Vec3::new(0.1, 0.2, 0.3));
         assert_eq!((p.settings.width, p.settings.height), (64, 48));

@@ -66,12 +66,81 @@ pub fn repeat(s: &str) -> Result<u64, String> {
         .ok_or_else(|| format!("expected a whole number of frames ≥ 1, got '{}'", shown(s)))
 }
 
+/// `--model`: one of the lecture's models or a physically based BRDF.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelChoice {
+    Lecture(Model),
+    /// A BRDF by its name (see [`BRDF_NAMES`]); its parameters come from
+    /// their own flags.
+    Brdf(&'static str),
+}
+
+/// The BRDF spellings `--model` accepts.
+pub const BRDF_NAMES: [&str; 8] = [
+    "lambert-brdf",
+    "phong-normalized",
+    "blinn-phong-normalized",
+    "blinn-phong-conserving",
+    "oren-nayar",
+    "cook-torrance",
+    "ward",
+    "retroreflective",
+];
+
+impl fmt::Display for ModelChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelChoice::Lecture(m) => write!(f, "{m}"),
+            ModelChoice::Brdf(name) => f.write_str(name),
+        }
+    }
+}
+
 /// The reflection model, by the library's names (case-insensitive).
-pub fn model(s: &str) -> Result<Model, String> {
+pub fn model(s: &str) -> Result<ModelChoice, String> {
+    let lower = s.trim().to_ascii_lowercase();
+    if let Ok(m) = lower.parse::<Model>() {
+        return Ok(ModelChoice::Lecture(m));
+    }
+    BRDF_NAMES
+        .into_iter()
+        .find(|&n| n == lower)
+        .map(ModelChoice::Brdf)
+        .ok_or_else(|| {
+            format!(
+                "expected lambert, phong, blinn-phong, {}, got '{}'",
+                BRDF_NAMES.join(", "),
+                shown(s)
+            )
+        })
+}
+
+/// A BRDF parameter in [0, 1] (`--albedo`, `--f0`, `--retro-weight`).
+pub fn unit(s: &str) -> Result<f32, String> {
+    finite_f32(s)
+        .filter(|v| (0.0..=1.0).contains(v))
+        .ok_or_else(|| format!("expected a number from 0 to 1, got '{}'", shown(s)))
+}
+
+/// A microfacet roughness (`--alpha`, `--alpha-x`, `--alpha-y`): 1e-4 to 10.
+pub fn roughness(s: &str) -> Result<f32, String> {
+    use shadelab::shade::brdf::{MAX_ALPHA, MIN_ALPHA};
+    finite_f32(s)
+        .filter(|v| (MIN_ALPHA..=MAX_ALPHA).contains(v))
+        .ok_or_else(|| {
+            format!(
+                "expected a roughness from {MIN_ALPHA} to {MAX_ALPHA}, got '{}'",
+                shown(s)
+            )
+        })
+}
+
+/// A mesh `uv:N` or `ico:N`.
+pub fn mesh(s: &str) -> Result<String, String> {
     s.trim()
-        .to_ascii_lowercase()
-        .parse()
-        .map_err(|_| format!("expected lambert, phong or blinn-phong, got '{}'", shown(s)))
+        .parse::<shadelab::render::mesh::MeshKind>()
+        .map(|k| k.to_string())
+        .map_err(|e| e.to_string())
 }
 
 /// The pixel mode (case-insensitive).
@@ -384,9 +453,12 @@ mod tests {
 
     #[test]
     fn model_and_pixel_names() {
-        assert_eq!(model("blinn-phong"), Ok(Model::BlinnPhong));
-        assert_eq!(model("Phong"), Ok(Model::Phong));
-        assert_eq!(model("lambert"), Ok(Model::Lambert));
+        assert_eq!(
+            model("blinn-phong"),
+            Ok(ModelChoice::Lecture(Model::BlinnPhong))
+        );
+        assert_eq!(model("Phong"), Ok(ModelChoice::Lecture(Model::Phong)));
+        assert_eq!(model("lambert"), Ok(ModelChoice::Lecture(Model::Lambert)));
         assert!(model("gouraud").unwrap_err().contains("'gouraud'"));
         assert_eq!(pixel("centre"), Ok(PixelMode::Centre));
         assert_eq!(pixel("center"), Ok(PixelMode::Centre));

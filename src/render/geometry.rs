@@ -7,6 +7,10 @@ use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::camera::Ray;
+use super::mesh::Shading;
+
+/// The normal-map name that means "baked from the exact sphere".
+pub const HIGH_POLY: &str = "high-poly";
 
 /// The height of the ground plane: the unit sphere stands on it.
 pub const PLANE_Y: f64 = -1.0;
@@ -49,49 +53,13 @@ impl std::str::FromStr for NormalTransform {
     }
 }
 
-/// Which normal a mesh is shaded with (the lecture's "which normal?").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum MeshShading {
-    /// One face normal per triangle.
-    Flat,
-    /// Lighting at the vertices, the colour interpolated.
-    Gouraud,
-    /// The vertex normal interpolated, lighting per pixel.
-    #[default]
-    Phong,
-}
-
-impl MeshShading {
-    pub const ALL: [MeshShading; 3] = [MeshShading::Flat, MeshShading::Gouraud, MeshShading::Phong];
-
-    /// The command-line spelling.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            MeshShading::Flat => "flat",
-            MeshShading::Gouraud => "gouraud",
-            MeshShading::Phong => "phong",
-        }
-    }
-}
-
-impl std::str::FromStr for MeshShading {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        MeshShading::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("expected flat, gouraud or phong, got '{s}'"))
-    }
-}
-
-/// A tessellated sphere in place of the exact one.
+/// A tessellated sphere in place of the exact one (see [`super::mesh`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeshSpec {
     /// `uv:N` or `ico:N`.
     pub mesh: String,
     #[serde(default)]
-    pub shading: MeshShading,
+    pub shading: Shading,
     /// Renormalise the interpolated normal (Phong shading); `false` shows
     /// the darkening between vertices that skipping it causes.
     #[serde(default = "yes")]
@@ -111,10 +79,12 @@ pub struct BumpSpec {
     pub strength: f32,
 }
 
-/// A tangent-space normal map read from a PNG.
+/// A tangent-space normal map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NormalMapSpec {
-    /// A PNG file under `assets/` (or a path given on the command line).
+    /// A PNG file (a path that exists, or one under `assets/`), or
+    /// [`HIGH_POLY`]: the exact sphere's normals, as a normal map baked from
+    /// the high-polygon model gives a low-polygon mesh.
     pub file: String,
     /// Green means −Y (DirectX) rather than +Y (OpenGL).
     #[serde(default)]

@@ -13,19 +13,20 @@ pub mod ptm;
 mod renderer;
 mod scene;
 mod settings;
+pub mod slides;
 pub mod texture;
 mod toolbox;
 pub mod view;
 
 pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
 pub use geometry::{
-    BumpSpec, MAX_SCALE, MeshShading, MeshSpec, NormalMapSpec, NormalTransform, Object, PLANE_Y,
+    BumpSpec, HIGH_POLY, MAX_SCALE, MeshSpec, NormalMapSpec, NormalTransform, Object, PLANE_Y,
 };
 pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
-pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD};
+pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, assets_dir, check_assets};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
 /// for tests and the command line.

@@ -2,6 +2,7 @@
 
 use super::camera::Camera;
 use super::geometry::Object;
+use crate::shade::brdf::Brdf;
 use crate::shade::{Light, Material, Model};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -20,8 +21,12 @@ use serde::{Deserialize, Serialize};
 pub struct Scene {
     /// The surface's reflection coefficients and colours.
     pub material: Material,
-    /// Which reflection model shades it.
+    /// Which of the lecture's reflection models shades it.
     pub model: Model,
+    /// A physically based BRDF in place of `model`: Lo = ka·Ia·ambient +
+    /// Σ E·max(0, N·L)·(f_diffuse·diffuse_colour + f_specular·specular_colour),
+    /// the light's colour read as the irradiance E.
+    pub brdf: Option<Brdf>,
     /// The lights, summed.
     pub lights: Vec<Light>,
     /// The ambient light Ia, linear RGB.
@@ -45,6 +50,7 @@ impl Default for Scene {
         Self {
             material: Material::default(),
             model: Model::BlinnPhong,
+            brdf: None,
             lights: vec![Light::from_az_el(135.0, 45.0, Vec3::ONE)],
             ambient_light: Vec3::ONE,
             background: Vec3::ZERO,
@@ -63,6 +69,9 @@ impl Scene {
         self.material.validate()?;
         self.camera.validate()?;
         self.object.validate()?;
+        if let Some(b) = &self.brdf {
+            b.validate()?;
+        }
         for (k, light) in self.lights.iter().enumerate() {
             light
                 .validate()
@@ -88,6 +97,7 @@ impl Scene {
             && self.object.is_plain_sphere()
             && !self.plane
             && !self.attenuation
+            && self.brdf.is_none()
             && self
                 .lights
                 .iter()

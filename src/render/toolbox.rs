@@ -11,11 +11,17 @@
 //! reference is measured by tests/toolbox.rs).
 
 use super::camera::{CameraFrame, Ray};
-use super::geometry::{PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane};
+use super::geometry::{
+    HIGH_POLY, NormalTransform, PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane,
+};
+use super::mesh::{GBuffer, Mesh, MeshKind, RasterOptions, Shading, rasterize};
+use super::texture::{Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame};
 use super::{Film, PixelMode, RenderSettings, RenderStats, Scene};
+use crate::shade::brdf::BrdfInput;
 use crate::shade::{HalfVector, Light, Material, Model, light_factors, seasons};
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Mat3, Vec3};
 use rayon::prelude::*;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A 2×2 pixel whose samples spread by more than this (in any channel) is
@@ -70,6 +76,108 @@ pub(crate) struct Toolbox<'a> {
     frame: CameraFrame,
     scale: DVec3,
     earth: Option<EarthFrame>,
+    maps: Maps,
+}
+
+/// What the scene's names refer to, loaded once per render: the mesh (in
+/// world space), the bump map, the normal map.
+#[derive(Debug, Default)]
+pub(crate) struct Maps {
+    mesh: Option<Mesh>,
+    bump: Option<Bump>,
+    normal_map: Option<NormalMapKind>,
+}
+
+#[derive(Debug)]
+enum NormalMapKind {
+    /// A tangent-space map on the sphere's (u, v).
+    Texture(NormalMap),
+    /// The exact sphere's normal, as baked from the high-polygon model.
+    HighPoly,
+}
+
+/// The project's assets folder, where lesson files name their maps.
+#[must_use]
+pub fn assets_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+/// A PNG named on the command line or in a lesson: a path that exists as
+/// given, else one under the assets folder (never outside it).
+fn asset_path(name: &str) -> Result<PathBuf, String> {
+    let given = Path::new(name);
+    if given.is_file() {
+        return Ok(given.to_path_buf());
+    }
+    super::texture::resolve_asset(name, &assets_dir()).map_err(|e| e.to_string())
+}
+
+impl Maps {
+    fn load(scene: &Scene) -> Result<Self, String> {
+        let o = &scene.object;
+        let mesh = match &o.mesh {
+            None => None,
+            Some(spec) => {
+                let kind: MeshKind = spec.mesh.parse().map_err(|e| format!("{e}"))?;
+                let sphere = Mesh::sphere(kind).map_err(|e| e.to_string())?;
+                let model = Mat3::from_diagonal(o.scale);
+                let normals = match o.normals {
+                    NormalTransform::InverseTranspose => Mesh::normal_matrix(model)
+                        .ok_or_else(|| "the model matrix is singular".to_string())?,
+                    NormalTransform::ModelMatrix => model,
+                };
+                Some(
+                    sphere
+                        .transformed(model, normals)
+                        .map_err(|e| e.to_string())?,
+                )
+            }
+        };
+        let bump = match &o.bump {
+            None => None,
+            Some(spec) => {
+                let name = spec.source.trim();
+                let source = if name.to_ascii_lowercase().ends_with(".png") {
+                    let path = asset_path(name)?;
+                    HeightSource::Image(HeightImage::from_png(&path).map_err(|e| e.to_string())?)
+                } else {
+                    HeightSource::parse_in(name, &assets_dir()).map_err(|e| e.to_string())?
+                };
+                Some(Bump::new(source, spec.strength).map_err(|e| e.to_string())?)
+            }
+        };
+        let normal_map = match &o.normal_map {
+            None => None,
+            Some(spec) if spec.file == HIGH_POLY => Some(NormalMapKind::HighPoly),
+            Some(spec) => {
+                let green = if spec.y_down {
+                    GreenAxis::Down
+                } else {
+                    GreenAxis::Up
+                };
+                let path = asset_path(&spec.file)?;
+                Some(NormalMapKind::Texture(
+                    NormalMap::from_png(&path, green).map_err(|e| e.to_string())?,
+                ))
+            }
+        };
+        Ok(Self {
+            mesh,
+            bump,
+            normal_map,
+        })
+    }
+}
+
+/// The scene's bump map, loaded.
+pub(crate) fn scene_bump(scene: &Scene) -> Result<Option<Bump>, String> {
+    Maps::load(scene).map(|m| m.bump)
+}
+
+/// Checks that every mesh, map and file the scene names can be loaded; the
+/// message names the file or spec and what was expected.
+pub fn check_assets(scene: &Scene) -> Result<(), String> {
+    Maps::load(scene).map(|_| ())
 }
 
 impl<'a> Toolbox<'a> {
@@ -78,7 +186,13 @@ impl<'a> Toolbox<'a> {
         &self.frame
     }
 
+    /// The prepared frame; a map that fails to load is left out (callers
+    /// check [`check_assets`] first to report it).
     pub(crate) fn new(scene: &'a Scene) -> Self {
+        Self::with_maps(scene, Maps::load(scene).unwrap_or_default())
+    }
+
+    fn with_maps(scene: &'a Scene, maps: Maps) -> Self {
         let scale = scene.object.scale64();
         let reach = scale.max_element().max(if scene.plane { 4.0 } else { 1.0 });
         Self {
@@ -89,6 +203,7 @@ impl<'a> Toolbox<'a> {
                 .object
                 .earth_day
                 .and_then(|day| EarthFrame::new(day, sun(scene))),
+            maps,
         }
     }
 
@@ -106,7 +221,7 @@ impl<'a> Toolbox<'a> {
                 let n = ellipsoid_normal(u, self.scale, self.scene.object.normals);
                 Some(Hit {
                     p,
-                    n: n.as_vec3(),
+                    n: self.mapped_normal(u, n.as_vec3()),
                     v: self.frame.view_dir(p).as_vec3(),
                     u,
                     surface: Surface::Object,
@@ -125,6 +240,23 @@ impl<'a> Toolbox<'a> {
                 })
             }
             _ => None,
+        }
+    }
+
+    /// The shading normal after the bump and normal maps, at unit-sphere
+    /// point `u` with geometric normal `n`.
+    fn mapped_normal(&self, u: DVec3, n: Vec3) -> Vec3 {
+        let q = u.as_vec3();
+        let n = match &self.maps.normal_map {
+            None => n,
+            Some(NormalMapKind::Texture(map)) => map.perturb(q, n),
+            Some(NormalMapKind::HighPoly) => {
+                ellipsoid_normal(u, self.scale, self.scene.object.normals).as_vec3()
+            }
+        };
+        match &self.maps.bump {
+            Some(b) => b.perturb(q, n),
+            None => n,
         }
     }
 
@@ -173,9 +305,28 @@ impl<'a> Toolbox<'a> {
             if scene.attenuation && !matches!(light, Light::Directional { .. }) {
                 e /= (sample.distance * sample.distance).max(f32::MIN_POSITIVE);
             }
-            let hv = HalfVector::new_f32(sample.wi, hit.v);
-            let (d, s) = light_factors(model, m.shininess, hit.n, sample.wi, &hv);
-            lo += e * (m.kd * d * m.diffuse_color + m.ks * s * m.specular_color);
+            match (hit.surface, &scene.brdf) {
+                (Surface::Object, Some(brdf)) => {
+                    // The physically based models: f·E·max(0, N·L).
+                    let cos = hit.n.dot(sample.wi);
+                    if cos <= 0.0 {
+                        continue;
+                    }
+                    let (tangent, _, _) = shading_frame(hit.u.as_vec3(), hit.n);
+                    let f = brdf.eval(&BrdfInput {
+                        n: hit.n,
+                        wi: sample.wi,
+                        wo: hit.v,
+                        tangent,
+                    });
+                    lo += e * cos * (f.diffuse * m.diffuse_color + f.specular * m.specular_color);
+                }
+                _ => {
+                    let hv = HalfVector::new_f32(sample.wi, hit.v);
+                    let (d, s) = light_factors(model, m.shininess, hit.n, sample.wi, &hv);
+                    lo += e * (m.kd * d * m.diffuse_color + m.ks * s * m.specular_color);
+                }
+            }
         }
         lo
     }
@@ -220,6 +371,104 @@ impl<'a> Toolbox<'a> {
             }
         }
         (sum / (COARSE * COARSE) as f32, (hi - lo).max_element())
+    }
+}
+
+/// Sub-samples per pixel side for meshes in aa mode.
+const MESH_SUB: usize = 4;
+
+/// A mesh scene: the rasteriser's G-buffer at `MESH_SUB`² samples per pixel
+/// (1 in centre mode), each sample depth-tested against the plane's ray hit
+/// and shaded: Gouraud from the vertex colours, flat and Phong per sample.
+fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> RenderStats {
+    let (w, h) = (settings.width, settings.height);
+    let Some(mesh) = &tb.maps.mesh else {
+        return RenderStats::default();
+    };
+    let spec = tb.scene.object.mesh.as_ref();
+    let shading = spec.map_or(Shading::Phong, |m| m.shading);
+    let renormalize = spec.is_none_or(|m| m.renormalize);
+    let f = *tb.frame();
+    // Gouraud: the lighting at every vertex, once.
+    let colors: Vec<Vec3> = if shading == Shading::Gouraud {
+        mesh.positions
+            .par_iter()
+            .zip(&mesh.normals)
+            .map(|(&p, &n)| tb.shade(&tb.mesh_hit(p.as_dvec3(), n)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let sub = match settings.pixel {
+        PixelMode::Centre => 1,
+        PixelMode::Aa => MESH_SUB,
+    };
+    let mut gbuffer = GBuffer::new();
+    let opts = RasterOptions {
+        shading,
+        renormalize,
+        vertex_colors: (shading == Shading::Gouraud).then_some(colors.as_slice()),
+        cull_back_faces: true,
+    };
+    if rasterize(mesh, &f, w, h, sub, &opts, &mut gbuffer).is_err() {
+        film.pixels_mut().fill(tb.scene.background.to_array());
+        return RenderStats::default();
+    }
+    let gb = &gbuffer;
+    film.pixels_mut()
+        .par_chunks_mut(w.max(1))
+        .enumerate()
+        .for_each(|(j, row)| {
+            for (i, px) in row.iter_mut().enumerate() {
+                let mut sum = Vec3::ZERO;
+                for b in 0..sub {
+                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
+                    for a in 0..sub {
+                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
+                        let frag = gb.get(i * sub + a, j * sub + b);
+                        let ray = f.ray(x, y);
+                        let plane = if tb.scene.plane {
+                            hit_plane(&ray).and_then(|t| {
+                                let p = ray.at(t);
+                                f.project(p).map(|q| (q.depth, t))
+                            })
+                        } else {
+                            None
+                        };
+                        sum += match (frag, plane) {
+                            (Some(fr), pl) if pl.is_none_or(|(d, _)| fr.depth <= d) => {
+                                if shading == Shading::Gouraud {
+                                    fr.color
+                                } else {
+                                    tb.shade(&tb.mesh_hit(fr.position, fr.normal))
+                                }
+                            }
+                            (_, Some(_)) => tb.radiance_at(x, y),
+                            _ => tb.scene.background,
+                        };
+                    }
+                }
+                *px = (sum / (sub * sub) as f32).to_array();
+            }
+        });
+    RenderStats {
+        samples: (w * h * sub * sub) as u64,
+        hard_pixels: 0,
+    }
+}
+
+impl Toolbox<'_> {
+    /// A hit on the mesh at world position `p` with interpolated normal `n`:
+    /// the maps see the point's direction on the unit sphere.
+    fn mesh_hit(&self, p: DVec3, n: Vec3) -> Hit {
+        let u = (p / self.scale).try_normalize().unwrap_or(DVec3::Z);
+        Hit {
+            p,
+            n: self.mapped_normal(u, n),
+            v: self.frame.view_dir(p).as_vec3(),
+            u,
+            surface: Surface::Object,
+        }
     }
 }
 
@@ -328,6 +577,9 @@ pub(crate) fn render_into(
 ) -> RenderStats {
     let tb = Toolbox::new(scene);
     let (w, h) = (settings.width, settings.height);
+    if tb.maps.mesh.is_some() {
+        return render_mesh(&tb, settings, film);
+    }
     let samples = AtomicU64::new(0);
     let f = *tb.frame();
     if settings.pixel == PixelMode::Centre {

@@ -27,7 +27,9 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Which normal the lighting sees (the lecture's "Which normal?").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 pub enum Shading {
     /// One normal per triangle, the face normal: one colour per facet.
     Flat,
