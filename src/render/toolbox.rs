@@ -227,19 +227,22 @@ impl<'a> Toolbox<'a> {
                     surface: Surface::Object,
                 })
             }
-            (_, Some(t)) => {
-                let p = ray.at(t);
-                let p = DVec3::new(p.x, PLANE_Y, p.z);
-                let up = if ray.dir.y < 0.0 { Vec3::Y } else { -Vec3::Y };
-                Some(Hit {
-                    p,
-                    n: up,
-                    v: self.frame.view_dir(p).as_vec3(),
-                    u: DVec3::ZERO,
-                    surface: Surface::Plane,
-                })
-            }
+            (_, Some(t)) => Some(self.plane_hit(ray, t)),
             _ => None,
+        }
+    }
+
+    /// The plane's hit at parameter `t` of `ray`.
+    fn plane_hit(&self, ray: &Ray, t: f64) -> Hit {
+        let p = ray.at(t);
+        let p = DVec3::new(p.x, PLANE_Y, p.z);
+        let up = if ray.dir.y < 0.0 { Vec3::Y } else { -Vec3::Y };
+        Hit {
+            p,
+            n: up,
+            v: self.frame.view_dir(p).as_vec3(),
+            u: DVec3::ZERO,
+            surface: Surface::Plane,
         }
     }
 
@@ -261,8 +264,10 @@ impl<'a> Toolbox<'a> {
     }
 
     /// Whether the object stands between `p` and the light along `wi`
-    /// (the plane is shadowed by the sphere; the sphere's own shadow is its
-    /// unlit side, N·L ≤ 0).
+    /// (the plane is shadowed by the object; the object's own shadow is its
+    /// unlit side, N·L ≤ 0). A small mesh (the cube) casts its own shadow;
+    /// a tessellated sphere casts the exact ellipsoid's, which it
+    /// approximates, rather than test thousands of triangles per sample.
     fn shadowed(&self, hit: &Hit, wi: Vec3, distance: f32) -> bool {
         if hit.surface != Surface::Plane {
             return false;
@@ -271,7 +276,13 @@ impl<'a> Toolbox<'a> {
             origin: hit.p,
             dir: wi.as_dvec3(),
         };
-        hit_ellipsoid(&ray, self.scale).is_some_and(|(t, _)| t < f64::from(distance))
+        let reach = f64::from(distance);
+        match &self.maps.mesh {
+            Some(mesh) if mesh.triangles.len() <= SHADOW_TRIANGLES => (0..mesh.triangles.len())
+                .filter_map(|t| mesh.triangle_positions(t))
+                .any(|tri| hit_triangle(&ray, tri).is_some_and(|t| t < reach)),
+            _ => hit_ellipsoid(&ray, self.scale).is_some_and(|(t, _)| t < reach),
+        }
     }
 
     /// Lo at a hit: the lecture's sum, ambient + Σ lights (diffuse + specular),
@@ -374,6 +385,26 @@ impl<'a> Toolbox<'a> {
     }
 }
 
+/// Meshes up to this many triangles cast their own shadow on the plane.
+const SHADOW_TRIANGLES: usize = 64;
+
+/// The ray parameter t > 0 where `ray` meets triangle `tri` (Möller &
+/// Trumbore 1997), if it does.
+fn hit_triangle(ray: &Ray, [a, b, c]: [DVec3; 3]) -> Option<f64> {
+    let (e1, e2) = (b - a, c - a);
+    let p = ray.dir.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-15 {
+        return None;
+    }
+    let s = ray.origin - a;
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = ray.dir.dot(q) / det;
+    let t = e2.dot(q) / det;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-9).then_some(t)
+}
+
 /// Sub-samples per pixel side for meshes in aa mode.
 const MESH_SUB: usize = 4;
 
@@ -443,7 +474,7 @@ fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> 
                                     tb.shade(&tb.mesh_hit(fr.position, fr.normal))
                                 }
                             }
-                            (_, Some(_)) => tb.radiance_at(x, y),
+                            (_, Some((_, t))) => tb.shade(&tb.plane_hit(&ray, t)),
                             _ => tb.scene.background,
                         };
                     }
@@ -740,6 +771,23 @@ mod tests {
                 assert!((lat - delta).abs() < 1e-9, "day {day}: {lat} vs {delta}");
             }
         }
+    }
+
+    #[test]
+    fn triangles_are_hit_inside_only() {
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let down = |x: f64, y: f64| Ray {
+            origin: DVec3::new(x, y, 2.0),
+            dir: -DVec3::Z,
+        };
+        assert_eq!(hit_triangle(&down(0.2, 0.2), tri), Some(2.0));
+        assert_eq!(hit_triangle(&down(0.6, 0.6), tri), None);
+        assert_eq!(hit_triangle(&down(-0.1, 0.2), tri), None);
+        let away = Ray {
+            origin: DVec3::new(0.2, 0.2, 2.0),
+            dir: DVec3::Z,
+        };
+        assert_eq!(hit_triangle(&away, tri), None);
     }
 
     #[test]

@@ -24,14 +24,22 @@ pub enum MeshKind {
     /// new vertices pushed out to the sphere), N in 0..=[`MAX_ICO_LEVEL`]:
     /// F = 20·4^N, V = 10·4^N + 2, E = 30·4^N.
     Ico(u32),
+    /// `cube`: the lecture's cube (its WebGL listing is "PointLightedCube"),
+    /// half-side [`CUBE_HALF`] so it fits the view from any side; each face
+    /// has its own four vertices with the face normal, so every shading
+    /// mode shows flat faces, as a cube has.
+    Cube,
 }
+
+/// Half the side of the `cube` mesh.
+pub const CUBE_HALF: f32 = 0.6;
 
 /// Why a mesh could not be built or used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
     /// The text names no mesh.
     #[error(
-        "mesh '{0}': expected uv:N (N even, 4 to {MAX_UV_SEGMENTS}) or ico:N (N from 0 to {MAX_ICO_LEVEL})"
+        "mesh '{0}': expected uv:N (N even, 4 to {MAX_UV_SEGMENTS}), ico:N (N from 0 to {MAX_ICO_LEVEL}) or cube"
     )]
     Spec(String),
     /// `uv:N` with N odd or out of range.
@@ -57,6 +65,7 @@ impl fmt::Display for MeshKind {
         match self {
             MeshKind::Uv(n) => write!(f, "uv:{n}"),
             MeshKind::Ico(n) => write!(f, "ico:{n}"),
+            MeshKind::Cube => f.write_str("cube"),
         }
     }
 }
@@ -79,6 +88,9 @@ impl FromStr for MeshKind {
     /// `uv:N` or `ico:N`, e.g. `uv:16`, `ico:3`.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let spec = || MeshError::Spec(s.to_string());
+        if s.trim() == "cube" {
+            return Ok(MeshKind::Cube);
+        }
         let (name, n) = s.split_once(':').ok_or_else(spec)?;
         // Parse as u64 so "ico:99999999999" is reported as out of range,
         // not as unreadable.
@@ -92,6 +104,35 @@ impl FromStr for MeshKind {
         kind.validate()?;
         Ok(kind)
     }
+}
+
+/// The cube: six faces of four vertices each, wound counter-clockwise
+/// from outside, normals along the face's axis.
+fn cube() -> Mesh {
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity(24),
+        normals: Vec::with_capacity(24),
+        triangles: Vec::with_capacity(12),
+    };
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let mut n = Vec3::ZERO;
+            n[axis] = sign;
+            // Two directions in the face with a × b = n, so the corners
+            // c ± a ± b go round counter-clockwise seen from outside.
+            let mut a = Vec3::ZERO;
+            a[(axis + 1) % 3] = 1.0;
+            let b = n.cross(a);
+            let base = mesh.positions.len() as u32;
+            for (s, t) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                mesh.positions.push((n + a * s + b * t) * CUBE_HALF);
+                mesh.normals.push(n);
+            }
+            mesh.triangles.push([base, base + 1, base + 2]);
+            mesh.triangles.push([base, base + 2, base + 3]);
+        }
+    }
+    mesh
 }
 
 /// An indexed triangle mesh.
@@ -108,12 +149,17 @@ pub struct Mesh {
 }
 
 impl Mesh {
-    /// The unit sphere tessellated as `kind` says, vertex normals = positions.
+    /// The unit sphere tessellated as `kind` says, vertex normals = positions
+    /// (or the cube, with face normals).
     pub fn sphere(kind: MeshKind) -> Result<Mesh, MeshError> {
         kind.validate()?;
+        if kind == MeshKind::Cube {
+            return Ok(cube());
+        }
         let (positions, triangles) = match kind {
             MeshKind::Uv(n) => uv_sphere(n),
             MeshKind::Ico(n) => ico_sphere(n),
+            MeshKind::Cube => unreachable!("handled above"),
         };
         let positions: Vec<Vec3> = positions.into_iter().map(DVec3::as_vec3).collect();
         Ok(Mesh {

@@ -20,7 +20,7 @@
 mod geometry;
 mod raster;
 
-pub use geometry::{MAX_ICO_LEVEL, MAX_UV_SEGMENTS, Mesh, MeshError, MeshKind};
+pub use geometry::{CUBE_HALF, MAX_ICO_LEVEL, MAX_UV_SEGMENTS, Mesh, MeshError, MeshKind};
 pub use raster::{
     Fragment, GBuffer, MAX_SAMPLES, MAX_SAMPLES_PER_SIDE, RasterError, RasterOptions, Shading,
     rasterize,

@@ -163,7 +163,7 @@ fn mesh_specs_parse_display_and_refuse_with_the_expected_form() {
         ("ico:99999999999", "ico:N with N from 0 to 8"),
         (
             "cube:2",
-            "expected uv:N (N even, 4 to 1024) or ico:N (N from 0 to 8)",
+            "expected uv:N (N even, 4 to 1024), ico:N (N from 0 to 8) or cube",
         ),
         ("uv:", "expected uv:N"),
         ("uv", "expected uv:N"),
@@ -748,4 +748,38 @@ fn render_pngs_for_inspection() {
         film.write(std::path::Path::new(&format!("/tmp/mesh-{name}.png")))
             .expect("write");
     }
+}
+
+/// The cube: 12 triangles, 24 corners on the cube's surface, every
+/// triangle's face normal its vertices' normal, pointing out; seen head-on
+/// orthographically it covers exactly the square of its front face.
+#[test]
+fn cube_has_flat_outward_faces() {
+    let cube = Mesh::sphere("cube".parse().expect("cube parses")).expect("cube builds");
+    assert_eq!((cube.positions.len(), cube.triangles.len()), (24, 12));
+    for (t, tri) in cube.triangles.iter().enumerate() {
+        let n = cube.face_normal(t).expect("non-degenerate").as_vec3();
+        for &k in tri {
+            let (p, vn) = (cube.positions[k as usize], cube.normals[k as usize]);
+            assert!((vn - n).length() < 1e-6, "face normal = vertex normal");
+            assert!((p.abs().max_element() - CUBE_HALF).abs() < 1e-6);
+            assert!(p.dot(n) > 0.0, "outward");
+        }
+    }
+    assert_eq!(MeshKind::Cube.to_string(), "cube");
+    let frame = Camera::default().frame(1.0);
+    let mut gb = GBuffer::new();
+    rasterize(
+        &cube,
+        &frame,
+        110,
+        110,
+        1,
+        &RasterOptions::new(Shading::Flat),
+        &mut gb,
+    )
+    .expect("rasterises");
+    let covered = gb.samples().iter().filter(|f| f.is_some()).count();
+    // The front face spans 1.2 of the 2.2-wide view: 60 of 110 columns.
+    assert_eq!(covered, 60 * 60);
 }
