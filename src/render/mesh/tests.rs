@@ -167,7 +167,7 @@ fn mesh_specs_parse_display_and_refuse_with_the_expected_form() {
         ),
         ("uv:", "expected uv:N"),
         ("uv", "expected uv:N"),
-        ("ico:-1", "or ico:N"),
+        ("ico:-1", "ico:N (N from 0 to 8)"),
         ("", "expected uv:N"),
     ] {
         let err = bad.parse::<MeshKind>().expect_err(bad).to_string();
