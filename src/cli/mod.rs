@@ -37,7 +37,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Render the lab sphere to a PNG, PFM or EXR file, or time the renderer.
+    /// Render the lab sphere (or any scene of the lecture's toolbox, or a
+    /// diagram) to a PNG, PFM or EXR file, or time the renderer.
     ///
     /// The scene: a unit sphere at the origin seen head-on by an orthographic
     /// camera (V = +z), the image covering x, y in [-1.1, 1.1], x to the
