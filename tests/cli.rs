@@ -756,6 +756,7 @@ fn meshes_and_maps_render() {
             "textures/bumps_normal.png",
             "--normal-map-y-down",
         ],
+        &["--texture", "textures/checker.png"],
     ] {
         let mut argv = args.to_vec();
         argv.extend_from_slice(&["--size", "48"]);
@@ -837,6 +838,7 @@ bad! {
     bump_outside_assets: ["--bump", "../Cargo.png", "--size", "16", "--out", "x.png"] => "--bump", 2;
     bump_strength_negative: ["--bump", "bumps", "--bump-strength", "-1", "--size", "16", "--out", "x.png"] => "--bump-strength", 2;
     normal_map_missing: ["--normal-map", "none.png", "--size", "16", "--out", "x.png"] => "--normal-map", 2;
+    texture_missing: ["--texture", "none.png", "--size", "16", "--out", "x.png"] => "--texture", 2;
     diagram_unknown: ["--diagram", "pie", "--size", "16", "--out", "x.png"] => "--diagram", 2;
     diagram_as_pfm: ["--diagram", "lobes", "--size", "16", "--out", "x.pfm"] => "--out", 2;
     diagram_theta_90: ["--diagram", "gonio", "--theta-i", "90", "--size", "16", "--out", "x.png"] => "--theta-i", 2;

@@ -899,3 +899,51 @@ mod maps {
         assert!(e_mapped < 0.025, "{e_mapped}");
     }
 }
+
+mod textures {
+    use super::*;
+
+    /// An albedo texture is sRGB-encoded: a uniform texture of (188, 64, 255)
+    /// shades as the decoded linear albedo (0.503, 0.0513, 1) times N·L, not
+    /// as k/255 (0.737, 0.251, 1). Bound 1e-5 at every pixel centre.
+    #[test]
+    fn albedo_texture_is_decoded_from_srgb() {
+        let dir = tempfile::tempdir().expect("a temp dir");
+        let path = dir.path().join("flat.png");
+        let rgb: Vec<u8> = [188u8, 64, 255].repeat(8 * 4);
+        image::RgbImage::from_raw(8, 4, rgb)
+            .expect("8×4")
+            .save(&path)
+            .expect("saved");
+        let l = DVec3::new(0.2, 0.3, 1.0).normalize();
+        let mut scene = Scene {
+            material: material(0.0, 1.0, 0.0, 1.0),
+            model: Model::Lambert,
+            lights: vec![Light::Directional {
+                direction: l.as_vec3(),
+                color: Vec3::ONE,
+            }],
+            ..Scene::default()
+        };
+        scene.object.texture = Some(path.display().to_string());
+        shadelab::render::check_assets(&scene).expect("the texture loads");
+        let n = 64;
+        let film = centre_render(&scene, n);
+        let albedo = [188.0, 64.0, 255.0].map(|k: f64| shadelab::render::srgb_decode(k / 255.0));
+        let mut worst = 0.0f64;
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = centre(i, j, n);
+                let r2 = x * x + y * y;
+                if r2 > 1.0 {
+                    continue;
+                }
+                let nl = DVec3::new(x, y, (1.0 - r2).sqrt()).dot(l).max(0.0);
+                for c in 0..3 {
+                    worst = worst.max((f64::from(film.get(i, j)[c]) - albedo[c] * nl).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-5, "{worst}");
+    }
+}

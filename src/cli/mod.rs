@@ -310,6 +310,11 @@ pub struct RenderArgs {
     #[arg(long, help_heading = "Maps")]
     pub normal_map_y_down: bool,
 
+    /// An albedo texture on the sphere (PNG, sRGB-encoded: decoded to linear
+    /// on load), multiplying the ambient and diffuse colours.
+    #[arg(long, value_name = "FILE.png", help_heading = "Maps")]
+    pub texture: Option<String>,
+
     /// Draw a diagram instead of the scene (PNG only): gonio (the scene's
     /// model in the plane of incidence, at --theta-i), lobes (cos^n α for
     /// each --lobe-n), vectors (N, L, V, R, H for --theta-i, --theta-o),
@@ -537,6 +542,7 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
                 source: b.clone(),
                 strength: args.bump_strength,
             }),
+            texture: args.texture.clone(),
             normal_map: args.normal_map.as_ref().map(|f| NormalMapSpec {
                 file: f.clone(),
                 y_down: args.normal_map_y_down,
@@ -565,6 +571,12 @@ pub fn plan(args: &RenderArgs) -> Result<Plan, CliError> {
             .is_some_and(|f| e.contains(f.as_str()))
         {
             "--normal-map"
+        } else if args
+            .texture
+            .as_ref()
+            .is_some_and(|f| e.contains(f.as_str()))
+        {
+            "--texture"
         } else {
             "--bump"
         };

@@ -105,6 +105,9 @@ pub struct Object {
     pub bump: Option<BumpSpec>,
     /// Perturb the normal by a tangent-space normal map.
     pub normal_map: Option<NormalMapSpec>,
+    /// An albedo texture (a PNG, sRGB-encoded, decoded to linear on load)
+    /// on the sphere's (u, v), multiplying the ambient and diffuse colours.
+    pub texture: Option<String>,
     /// Draw the sphere as the Earth on this day of the year (1 ..= 366):
     /// the axis tilted 23.44° and a latitude graticule.
     pub earth_day: Option<u32>,
@@ -118,6 +121,7 @@ impl Default for Object {
             mesh: None,
             bump: None,
             normal_map: None,
+            texture: None,
             earth_day: None,
         }
     }

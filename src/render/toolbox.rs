@@ -15,7 +15,9 @@ use super::geometry::{
     HIGH_POLY, NormalTransform, PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane,
 };
 use super::mesh::{GBuffer, Mesh, MeshKind, RasterOptions, Shading, rasterize};
-use super::texture::{Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame};
+use super::texture::{
+    AlbedoTexture, Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame, sphere_uv,
+};
 use super::{Film, PixelMode, RenderSettings, RenderStats, Scene};
 use crate::shade::brdf::BrdfInput;
 use crate::shade::{HalfVector, Light, Material, Model, light_factors, seasons};
@@ -86,6 +88,7 @@ pub(crate) struct Maps {
     mesh: Option<Mesh>,
     bump: Option<Bump>,
     normal_map: Option<NormalMapKind>,
+    texture: Option<AlbedoTexture>,
 }
 
 #[derive(Debug)]
@@ -161,10 +164,18 @@ impl Maps {
                 ))
             }
         };
+        let texture = match &o.texture {
+            None => None,
+            Some(file) => {
+                let path = asset_path(file)?;
+                Some(AlbedoTexture::from_png(&path).map_err(|e| e.to_string())?)
+            }
+        };
         Ok(Self {
             mesh,
             bump,
             normal_map,
+            texture,
         })
     }
 }
@@ -289,18 +300,23 @@ impl<'a> Toolbox<'a> {
     /// with spot cones, 1/d² attenuation and the plane's shadow.
     pub(crate) fn shade(&self, hit: &Hit) -> Vec3 {
         let scene = self.scene;
-        let mut earth_material;
+        // The Earth's graticule and an albedo texture tint the material.
+        let mut textured;
         let (m, model) = match hit.surface {
-            Surface::Object => match &self.earth {
-                Some(earth) => {
-                    let albedo = earth.albedo(hit.u);
-                    earth_material = scene.material;
-                    earth_material.ambient_color *= albedo;
-                    earth_material.diffuse_color *= albedo;
-                    (&earth_material, scene.model)
+            Surface::Object if self.earth.is_some() || self.maps.texture.is_some() => {
+                let mut albedo = Vec3::ONE;
+                if let Some(earth) = &self.earth {
+                    albedo *= earth.albedo(hit.u);
                 }
-                None => (&scene.material, scene.model),
-            },
+                if let Some(tex) = &self.maps.texture {
+                    albedo *= tex.sample(sphere_uv(hit.u.as_vec3()));
+                }
+                textured = scene.material;
+                textured.ambient_color *= albedo;
+                textured.diffuse_color *= albedo;
+                (&textured, scene.model)
+            }
+            Surface::Object => (&scene.material, scene.model),
             Surface::Plane => (&PLANE_MATERIAL, Model::Lambert),
         };
         let p = hit.p.as_vec3();

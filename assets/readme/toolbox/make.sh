@@ -24,6 +24,7 @@ r bump-bumps --bump bumps --bump-strength 0.05
 r bump-ridges --bump ridges
 r bump-noise --bump noise
 r normal-map --normal-map textures/bumps_normal.png
+r texture --texture textures/checker.png
 r lambert-brdf --model lambert-brdf --albedo 0.8 --light-color 3.14,3.14,3.14
 r oren-nayar --model oren-nayar --albedo 0.8 --sigma 0.5 --light-dir 1,0.3,0.4 --light-color 3.14,3.14,3.14
 r cook-torrance --model cook-torrance --alpha 0.3 --f0 0.9 --light-color 3.14,3.14,3.14
