@@ -939,8 +939,8 @@ mod textures {
                     continue;
                 }
                 let nl = DVec3::new(x, y, (1.0 - r2).sqrt()).dot(l).max(0.0);
-                for c in 0..3 {
-                    worst = worst.max((f64::from(film.get(i, j)[c]) - albedo[c] * nl).abs());
+                for (got, a) in film.get(i, j).iter().zip(albedo) {
+                    worst = worst.max((f64::from(*got) - a * nl).abs());
                 }
             }
         }
