@@ -7,6 +7,8 @@
 
 pub mod app;
 pub mod gui;
+pub mod lesson;
+pub mod quiz;
 pub mod render;
 pub mod shade;
 

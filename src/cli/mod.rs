@@ -4,6 +4,7 @@
 //! Every failure is one line on stderr, `error: --flag: what was expected`,
 //! with exit code 2 for bad usage or values and 1 for I/O failures.
 
+mod course;
 mod parse;
 mod timing;
 
@@ -60,6 +61,17 @@ pub enum Command {
   shadelab insolation --lat 52 --day 172
   shadelab insolation --lat=-90 --day 355")]
     Insolation(InsolationArgs),
+
+    /// Check lesson files: parse, validate, render every scene and choice
+    /// once. One line per lesson; exit code 1 on any problem.
+    #[command(after_help = "Examples:
+  shadelab check                     # the built-in course
+  shadelab check lessons/            # a folder of lessons
+  shadelab check my_lesson.ron")]
+    Check(course::CheckArgs),
+
+    /// List the course's lessons and their steps (--json for scripts).
+    Lessons(course::LessonsArgs),
 }
 
 #[derive(Debug, Args)]
@@ -376,6 +388,32 @@ pub struct RenderArgs {
         help_heading = "Output"
     )]
     pub out: Option<PathBuf>,
+
+    /// Render a lesson's step instead of flags' scene (with --step): its
+    /// scene, diagram, compare panels side by side, or question figure.
+    #[arg(long, value_name = "ID", help_heading = "Lessons")]
+    pub lesson: Option<String>,
+
+    /// The step of --lesson, counting from 0 (see `shadelab lessons`).
+    #[arg(long, value_name = "N", help_heading = "Lessons")]
+    pub step: Option<usize>,
+
+    /// A question step's choice figure, A to F.
+    #[arg(long, value_name = "A-F", value_parser = course::parse_choice, help_heading = "Lessons")]
+    pub choice: Option<char>,
+
+    /// The student whose instance of a parameterised question is drawn.
+    #[arg(
+        long,
+        value_name = "ID",
+        default_value = "instructor",
+        help_heading = "Lessons"
+    )]
+    pub student: String,
+
+    /// Read the course from this folder instead of the built-in one.
+    #[arg(long, value_name = "DIR", help_heading = "Lessons")]
+    pub lessons: Option<PathBuf>,
 
     /// Time the renderer: render N + 1 frames from scratch (the first is a
     /// warm-up, not counted) and print `median … ms, min … ms, max … ms over
@@ -725,8 +763,44 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
+/// `shadelab render --lesson`: the step's image.
+fn render_lesson(args: &RenderArgs, id: &str) -> Result<String, CliError> {
+    let step = args.step.ok_or_else(|| {
+        CliError::Usage("--step: required with --lesson (see `shadelab lessons`)".into())
+    })?;
+    let out = args.out.as_ref().ok_or_else(|| {
+        CliError::Usage(
+            "--out: required with --lesson; expected a file name ending in .png, .pfm or .exr"
+                .into(),
+        )
+    })?;
+    if FilmFormat::from_path(out).is_none() {
+        let e = FilmError::UnknownFormat(out.display().to_string());
+        return Err(CliError::Usage(format!("--out: {e}")));
+    }
+    probe_writable(out)?;
+    let c = course::course(args.lessons.as_ref())?;
+    let settings = RenderSettings {
+        width: args.size.width,
+        height: args.size.height,
+        pixel: args.pixel,
+        tolerance: args.tolerance,
+    };
+    let film = course::render_step(&c, id, step, args.choice, &args.student, &settings)?;
+    write_film(&film, out)?;
+    Ok(format!(
+        "wrote {} ({}×{}, lesson {id}, step {step})",
+        out.display(),
+        film.width(),
+        film.height()
+    ))
+}
+
 /// `shadelab render`: returns the line to print on success.
 pub fn render(args: &RenderArgs) -> Result<String, CliError> {
+    if let Some(id) = &args.lesson {
+        return render_lesson(args, id);
+    }
     let plan = plan(args)?;
     if let Some(out) = &plan.out {
         probe_writable(out)?;
@@ -840,6 +914,22 @@ pub fn main() -> ExitCode {
         Some(Command::Insolation(args)) => match insolation(&args) {
             Ok(line) => {
                 say(&line);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Check(args)) => {
+            let (report, ok) = course::check(&args);
+            say(&report);
+            if ok {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Some(Command::Lessons(args)) => match course::lessons(&args) {
+            Ok(text) => {
+                say(&text);
                 ExitCode::SUCCESS
             }
             Err(e) => fail(e.message(), e.exit_code()),

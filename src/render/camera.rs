@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 /// How the scene is seen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct Camera {
     /// Azimuth of the camera's direction from the origin, degrees.

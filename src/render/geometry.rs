@@ -55,6 +55,7 @@ impl std::str::FromStr for NormalTransform {
 
 /// A tessellated sphere in place of the exact one (see [`super::mesh`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MeshSpec {
     /// `uv:N` or `ico:N`.
     pub mesh: String,
@@ -72,6 +73,7 @@ fn yes() -> bool {
 
 /// A height map that perturbs the normal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BumpSpec {
     /// `bumps`, `ridges`, `noise`, or a PNG file under `assets/`.
     pub source: String,
@@ -81,6 +83,7 @@ pub struct BumpSpec {
 
 /// A tangent-space normal map.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct NormalMapSpec {
     /// A PNG file (a path that exists, or one under `assets/`), or
     /// [`HIGH_POLY`]: the exact sphere's normals, as a normal map baked from
@@ -93,6 +96,7 @@ pub struct NormalMapSpec {
 
 /// The object: the unit sphere under a model matrix, and how it is drawn.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct Object {
     /// The model matrix diag(sx, sy, sz); (1, 1, 1) is the lab sphere.

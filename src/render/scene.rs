@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 /// the ground plane, an ellipsoid, a mesh, a bump map) by the toolbox
 /// renderer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct Scene {
     /// The surface's reflection coefficients and colours.

@@ -71,6 +71,7 @@ impl std::str::FromStr for DiagramKind {
 
 /// A diagram and its parameters; each kind reads the ones it needs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct DiagramRequest {
     pub kind: DiagramKind,

@@ -109,7 +109,7 @@ pub fn assets_dir() -> PathBuf {
 /// given, else one under the assets folder (never outside it).
 fn asset_path(name: &str) -> Result<PathBuf, String> {
     let given = Path::new(name);
-    if given.is_file() {
+    if given.is_file() || crate::lesson::embedded_asset(given).is_some() {
         return Ok(given.to_path_buf());
     }
     super::texture::resolve_asset(name, &assets_dir()).map_err(|e| e.to_string())

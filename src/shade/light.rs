@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// A light with an RGB colour (its intensity I in the lecture's formula).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Light {
     /// A light at infinity. `direction` is the unit vector from the surface
     /// toward the light, the same at every point.

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// Invariants (checked by [`Material::validate`]): every number finite,
 /// coefficients and colour channels ≥ 0, shininess in [0, 10⁷].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Material {
     /// Ambient reflection coefficient ka.
     pub ka: f32,

@@ -105,6 +105,18 @@ pub(crate) fn check_size(name: &'static str, w: usize, h: usize) -> Result<(), T
 /// Opens an image file, naming the file in every error.
 pub(crate) fn open_image(path: &Path) -> Result<image::DynamicImage, TextureError> {
     let shown = path.display().to_string();
+    // The course's own textures are in the binary, so the lab works from
+    // any directory.
+    if !path.is_file()
+        && let Some(bytes) = crate::lesson::embedded_asset(path)
+    {
+        let img = image::load_from_memory(bytes).map_err(|source| TextureError::Read {
+            path: shown.clone(),
+            source,
+        })?;
+        check_size("image size", img.width() as usize, img.height() as usize)?;
+        return Ok(img);
+    }
     let reader = image::ImageReader::open(path).map_err(|source| TextureError::Io {
         path: shown.clone(),
         source,

@@ -1,0 +1,112 @@
+//! Rendering a lesson's figures: every image of a step, for `check`, for
+//! slides (`shadelab render --lesson`) and for the front ends.
+
+use super::schema::{Answer, Figure, LABELS, Lesson, Step};
+use crate::quiz;
+use crate::render::{Film, RenderSettings, Renderer, Scene, slides, srgb_decode};
+
+/// Renders `figure` at `settings`' size: a scene through the renderer, a
+/// diagram through tiny-skia (its sRGB pixels decoded to linear).
+pub fn render_figure(
+    figure: &Figure,
+    settings: &RenderSettings,
+    renderer: &mut Renderer,
+) -> Result<Film, String> {
+    match figure {
+        Figure::Scene(scene) => {
+            let mut film = Film::new(settings.width, settings.height);
+            let _ = renderer.render_into(scene, settings, &mut film);
+            Ok(film)
+        }
+        Figure::Diagram { diagram, scene } => {
+            let base = Scene::default();
+            let (w, h) = (
+                u32::try_from(settings.width).map_err(|e| e.to_string())?,
+                u32::try_from(settings.height).map_err(|e| e.to_string())?,
+            );
+            let pixmap = slides::draw(diagram, scene.as_ref().unwrap_or(&base), w, h)?;
+            Ok(pixmap_to_film(&pixmap))
+        }
+    }
+}
+
+/// An opaque pixmap as a linear film.
+#[must_use]
+pub fn pixmap_to_film(p: &tiny_skia::Pixmap) -> Film {
+    let (w, h) = (p.width() as usize, p.height() as usize);
+    let mut film = Film::new(w, h);
+    for (out, px) in film.pixels_mut().iter_mut().zip(p.pixels()) {
+        let c = px.demultiply();
+        let d = |k: u8| srgb_decode(f64::from(k) / 255.0) as f32;
+        *out = [d(c.red()), d(c.green()), d(c.blue())];
+    }
+    film
+}
+
+/// The figures of step `index`: its image(s) in order (a compare step's
+/// panels; a question's own figure first, then its choices' figures), each
+/// with its label (`None` for the step's or question's own figure).
+pub fn step_figures(
+    lesson: &Lesson,
+    index: usize,
+    student: &str,
+) -> Result<Vec<(Option<char>, Figure)>, String> {
+    let step = lesson.steps.get(index).ok_or_else(|| {
+        format!(
+            "lesson '{}' has steps 0 to {}, not {index}",
+            lesson.id,
+            lesson.steps.len().saturating_sub(1)
+        )
+    })?;
+    Ok(match step {
+        Step::Text { .. } | Step::Code { .. } => Vec::new(),
+        Step::Scene { scene, .. } => vec![(None, Figure::Scene(scene.clone()))],
+        Step::Diagram { diagram, scene, .. } => vec![(
+            None,
+            Figure::Diagram {
+                diagram: diagram.clone(),
+                scene: scene.clone(),
+            },
+        )],
+        Step::Compare { panels, .. } => panels
+            .iter()
+            .zip(LABELS)
+            .map(|(p, l)| (Some(l), p.figure.clone()))
+            .collect(),
+        Step::Question(q) => {
+            let inst = quiz::instance(q, student, &lesson.id).map_err(|e| e.to_string())?;
+            let mut v: Vec<(Option<char>, Figure)> =
+                inst.figure.iter().map(|f| (None, f.clone())).collect();
+            if matches!(q.answer, Answer::Choices { .. }) {
+                for (c, l) in inst.choices.iter().zip(LABELS) {
+                    if let Some(f) = &c.figure {
+                        v.push((Some(l), f.clone()));
+                    }
+                }
+            }
+            v
+        }
+    })
+}
+
+/// Renders every figure of every step (and draws every question's instance
+/// for `student`) once: what `shadelab check` runs. Returns the number of
+/// images; the error names the step.
+pub fn render_all(lesson: &Lesson, student: &str, side: usize) -> Result<usize, String> {
+    let mut renderer = Renderer::new();
+    let settings = RenderSettings::new(side, side);
+    let mut count = 0;
+    for i in 0..lesson.steps.len() {
+        let figures = step_figures(lesson, i, student).map_err(|e| format!("step {i}: {e}"))?;
+        for (label, f) in figures {
+            let film = render_figure(&f, &settings, &mut renderer)
+                .map_err(|e| format!("step {i}: {e}"))?;
+            if film.pixels().iter().flatten().any(|c| !c.is_finite()) {
+                let l = label.map(|c| format!(" {c}")).unwrap_or_default();
+                return Err(format!("step {i}{l}: the image has non-finite pixels"));
+            }
+            count += 1;
+        }
+    }
+    Ok(count)
+}

@@ -1,0 +1,18 @@
+//! Lessons as data: the RON schema, loading with precise errors, the checks
+//! an instructor's file must pass, and the course embedded in the binary.
+
+mod check;
+mod course;
+mod figures;
+mod load;
+pub mod params;
+mod schema;
+
+pub use check::{
+    Assets, Course, MAX_ASSET_SIDE, assets_for, check_lesson, load_course, load_dir, load_embedded,
+    load_files, locate_assets,
+};
+pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
+pub use figures::{pixmap_to_film, render_all, render_figure, step_figures};
+pub use load::{LessonError, parse};
+pub use schema::*;
