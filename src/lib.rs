@@ -8,6 +8,7 @@
 pub mod app;
 pub mod gui;
 pub mod lesson;
+pub mod log;
 pub mod quiz;
 pub mod render;
 pub mod shade;

@@ -4,6 +4,7 @@
 mod check;
 mod course;
 mod figures;
+mod hash;
 mod load;
 pub mod params;
 mod schema;
@@ -14,5 +15,6 @@ pub use check::{
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
 pub use figures::{pixmap_to_film, render_all, render_figure, step_figures};
+pub use hash::{lesson_hash, without_answers};
 pub use load::{LessonError, parse};
 pub use schema::*;
