@@ -6,6 +6,13 @@
 //! Front ends (the eframe window, later the terminal) turn input into actions
 //! and show [`SphereLab::image`]; nothing here knows about windows or widgets.
 
+mod course;
+
+pub use course::{
+    Clock, CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, QuestionState, Recorder,
+    SystemClock, progress,
+};
+
 use crate::render::{Film, RenderSettings, Renderer, Scene};
 use crate::shade::{Light, Material, Model, az_el_to_dir, dir_to_az_el};
 use glam::{DVec3, Vec3};

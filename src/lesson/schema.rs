@@ -29,6 +29,22 @@ pub struct Lesson {
     pub summary: String,
     /// The steps, shown in order; `--step N` counts from 0.
     pub steps: Vec<Step>,
+    /// After a wrong answer: let the student try again (`Retry`, the
+    /// default) or show the right answer (`Reveal`). Answers after a reveal
+    /// are logged but earn nothing.
+    #[serde(default)]
+    pub on_wrong: OnWrong,
+}
+
+/// What a lesson does after a wrong answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum OnWrong {
+    /// The student may answer again; every attempt is logged and the last
+    /// one counts (the first is kept apart).
+    #[default]
+    Retry,
+    /// The right answer is shown at once; later answers earn nothing.
+    Reveal,
 }
 
 /// One step of a lesson. (Scene-carrying variants are large; a lesson is
@@ -365,6 +381,7 @@ mod tests {
             id: "x".into(),
             title: "t".into(),
             summary: "s".into(),
+            on_wrong: OnWrong::Retry,
             steps: vec![
                 Step::Scene {
                     title: None,

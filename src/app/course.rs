@@ -1,0 +1,520 @@
+//! The course as a student works through it: where they are, what they set,
+//! their attempts, and the events that go into the participation log.
+//!
+//! [`CourseLab::apply`] is the one way the state changes. Every change that
+//! matters for grading or progress produces an [`Event`], handed to a
+//! [`Recorder`] (the durable log writer in the lab, a `Vec` in tests). The
+//! clock is injected, so a scripted sequence of actions gives exactly the
+//! same log lines every time.
+
+use crate::lesson::{self, Course, LABELS, Lesson, OnWrong, Step, params};
+use crate::log::{AnswerValue, Event, EventKind, Grade as LogGrade, Mode, ParamValue};
+use crate::quiz::{self, Grade, Instance, Response};
+use crate::render::Scene;
+use std::collections::{BTreeMap, HashMap, HashSet};
+
+/// Where log events go. The lab's recorder syncs each event to disk before
+/// returning `Ok`; an `Err` means it is held and retried, and the front end
+/// shows the message.
+pub trait Recorder {
+    fn record(&mut self, event: Event) -> Result<(), String>;
+}
+
+impl Recorder for Vec<Event> {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        self.push(event);
+        Ok(())
+    }
+}
+
+/// The time, for events (`t`) and answer durations (`ms`).
+pub trait Clock {
+    /// RFC 3339 UTC with milliseconds.
+    fn now(&self) -> String;
+    /// Milliseconds on a monotonic scale.
+    fn millis(&self) -> u64;
+}
+
+/// The real clock.
+#[derive(Debug)]
+pub struct SystemClock(std::time::Instant);
+
+impl Default for SystemClock {
+    fn default() -> Self {
+        Self(std::time::Instant::now())
+    }
+}
+
+impl Clock for SystemClock {
+    fn now(&self) -> String {
+        crate::log::now_rfc3339()
+    }
+    fn millis(&self) -> u64 {
+        u64::try_from(self.0.elapsed().as_millis()).unwrap_or(u64::MAX)
+    }
+}
+
+/// One change a student asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LabAction {
+    /// Open a lesson (by index in the course) at its first step, or where
+    /// the student left off.
+    OpenLesson(usize),
+    NextStep,
+    PrevStep,
+    GoToStep(usize),
+    /// Change a parameter of the current scene step.
+    SetParam(lesson::ParamKind, f32),
+    /// Put the current scene step back to the lesson's values.
+    ResetScene,
+    /// Pick choice `i` (single answer) or toggle it (multiple).
+    Choose(usize),
+    /// Type a numeric answer.
+    EnterNumber(f64),
+    /// Submit the current question's answer.
+    Submit,
+    /// Reset one lesson's progress (by id) or all; `confirmed` must be true
+    /// (the front end asks first). History is never deleted.
+    Reset { lesson: Option<String>, confirmed: bool },
+    /// End the session.
+    Quit,
+}
+
+/// What an action did, for the front end to show.
+#[must_use]
+#[derive(Debug, Clone, PartialEq)]
+pub enum LabOutcome {
+    /// Nothing to show beyond the new state.
+    Changed,
+    /// Nothing changed (already there, out of range, no such thing).
+    Unchanged,
+    /// An answer was graded: the feedback to show.
+    Graded(Feedback),
+    /// A reset needs the student's confirmation first.
+    NeedsConfirmation,
+    /// The log could not be written; the event is held and retried.
+    LogError(String),
+}
+
+/// What the student sees after answering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedback {
+    /// `None` for a poll.
+    pub correct: Option<bool>,
+    pub credit: Option<f64>,
+    pub attempt: u32,
+    /// The right answer is shown (a reveal lesson after a wrong answer, or
+    /// an answer given after one).
+    pub revealed: bool,
+    /// Every choice's explanation, in the lesson's order (labels A–F).
+    pub explanations: Vec<(char, String)>,
+    /// Whether the student may answer again.
+    pub may_retry: bool,
+}
+
+/// A question's state for this student.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuestionState {
+    pub instance: Instance,
+    pub selection: Vec<usize>,
+    pub number: Option<f64>,
+    pub attempts: u32,
+    pub revealed: bool,
+    pub first: Option<Grade>,
+    pub last: Option<Grade>,
+    /// When the question was first shown (the clock's milliseconds).
+    pub shown_at: u64,
+}
+
+/// The lab's course state.
+pub struct CourseLab<R: Recorder, C: Clock> {
+    course: Course,
+    student: String,
+    session: String,
+    lesson: usize,
+    step: usize,
+    /// The student's copy of each scene step's scene, by (lesson, step).
+    scenes: HashMap<(usize, usize), Scene>,
+    questions: HashMap<(usize, usize), QuestionState>,
+    hashes: Vec<String>,
+    recorder: R,
+    clock: C,
+    /// Events the recorder refused, oldest first, retried on every action.
+    unsaved: Vec<Event>,
+}
+
+impl<R: Recorder, C: Clock> CourseLab<R, C> {
+    /// Starts a session: records `session_start`.
+    pub fn new(course: Course, student: &str, session: &str, recorder: R, clock: C) -> (Self, LabOutcome) {
+        let hashes = course.lessons.iter().map(lesson::lesson_hash).collect();
+        let mut lab = Self {
+            course,
+            student: student.to_string(),
+            session: session.to_string(),
+            lesson: 0,
+            step: 0,
+            scenes: HashMap::new(),
+            questions: HashMap::new(),
+            hashes,
+            recorder,
+            clock,
+            unsaved: Vec::new(),
+        };
+        let e = lab.event(EventKind::SessionStart);
+        let out = lab.emit(e);
+        (lab, out)
+    }
+
+    #[must_use]
+    pub fn course(&self) -> &Course {
+        &self.course
+    }
+
+    #[must_use]
+    pub fn student(&self) -> &str {
+        &self.student
+    }
+
+    #[must_use]
+    pub fn recorder(&self) -> &R {
+        &self.recorder
+    }
+
+    /// The current lesson and step index.
+    #[must_use]
+    pub fn position(&self) -> (usize, usize) {
+        (self.lesson, self.step)
+    }
+
+    #[must_use]
+    pub fn current_lesson(&self) -> &Lesson {
+        &self.course.lessons[self.lesson]
+    }
+
+    #[must_use]
+    pub fn current_step(&self) -> &Step {
+        &self.current_lesson().steps[self.step]
+    }
+
+    /// The scene the current step shows, with the student's changes.
+    #[must_use]
+    pub fn current_scene(&self) -> Option<&Scene> {
+        match self.current_step() {
+            Step::Scene { scene, .. } => Some(self.scenes.get(&(self.lesson, self.step)).unwrap_or(scene)),
+            _ => None,
+        }
+    }
+
+    /// The current question's state, on a question step.
+    #[must_use]
+    pub fn current_question(&self) -> Option<&QuestionState> {
+        self.questions.get(&(self.lesson, self.step))
+    }
+
+    /// Whether some events could not be saved yet (quitting should warn).
+    #[must_use]
+    pub fn has_unsaved(&self) -> bool {
+        !self.unsaved.is_empty()
+    }
+
+    fn event(&self, kind: EventKind) -> Event {
+        Event::new(kind, self.clock.now(), &self.student, &self.session)
+    }
+
+    /// Hands an event (after any held ones) to the recorder.
+    fn emit(&mut self, e: Event) -> LabOutcome {
+        self.unsaved.push(e);
+        while let Some(first) = self.unsaved.first().cloned() {
+            if let Err(m) = self.recorder.record(first) {
+                return LabOutcome::LogError(m);
+            }
+            self.unsaved.remove(0);
+        }
+        LabOutcome::Changed
+    }
+
+    fn view_step(&mut self) -> LabOutcome {
+        let l = &self.course.lessons[self.lesson];
+        let mut e = self.event(EventKind::StepView);
+        e.lesson = Some(l.id.clone());
+        e.step = Some(self.step);
+        if let Step::Question(q) = &l.steps[self.step] {
+            e.question = Some(q.id.clone());
+            let key = (self.lesson, self.step);
+            if !self.questions.contains_key(&key)
+                && let Ok(instance) = quiz::instance(q, &self.student, &l.id)
+            {
+                self.questions.insert(
+                    key,
+                    QuestionState {
+                        instance,
+                        selection: Vec::new(),
+                        number: None,
+                        attempts: 0,
+                        revealed: false,
+                        first: None,
+                        last: None,
+                        shown_at: self.clock.millis(),
+                    },
+                );
+            }
+        }
+        self.emit(e)
+    }
+
+    /// The parameters the student had set on the step before `step` of the
+    /// current lesson that has a scene (what they looked at when answering).
+    fn answer_params(&self) -> BTreeMap<String, ParamValue> {
+        let mut out = BTreeMap::new();
+        let l = self.current_lesson();
+        for s in (0..self.step).rev() {
+            if let Step::Scene { scene, params: ps, .. } = &l.steps[s] {
+                let scene = self.scenes.get(&(self.lesson, s)).unwrap_or(scene);
+                for p in ps {
+                    if let Some(v) = params::get(scene, p.param) {
+                        // The f32's shortest decimal, so 0.4 is logged as 0.4.
+                        let n = v.to_string().parse::<f64>().unwrap_or(f64::from(v));
+                        out.insert(p.param.name().to_string(), ParamValue::Number(n));
+                    }
+                }
+                break;
+            }
+        }
+        out
+    }
+
+    /// Applies one action.
+    pub fn apply(&mut self, action: LabAction) -> LabOutcome {
+        match action {
+            LabAction::OpenLesson(i) => {
+                if i >= self.course.lessons.len() {
+                    return LabOutcome::Unchanged;
+                }
+                self.lesson = i;
+                self.step = 0;
+                let mut e = self.event(EventKind::LessonOpen);
+                e.lesson = Some(self.course.lessons[i].id.clone());
+                if let LabOutcome::LogError(m) = self.emit(e) {
+                    return LabOutcome::LogError(m);
+                }
+                self.view_step()
+            }
+            LabAction::NextStep => self.go(self.step + 1),
+            LabAction::PrevStep => match self.step.checked_sub(1) {
+                Some(s) => self.go(s),
+                None => LabOutcome::Unchanged,
+            },
+            LabAction::GoToStep(s) => self.go(s),
+            LabAction::SetParam(kind, value) => {
+                let key = (self.lesson, self.step);
+                let Step::Scene { scene, params: ps, .. } = &self.course.lessons[self.lesson].steps[self.step] else {
+                    return LabOutcome::Unchanged;
+                };
+                let Some(p) = ps.iter().find(|p| p.param == kind) else {
+                    return LabOutcome::Unchanged;
+                };
+                if !value.is_finite() {
+                    return LabOutcome::Unchanged;
+                }
+                let v = value.clamp(p.min, p.max);
+                let s = self.scenes.entry(key).or_insert_with(|| scene.clone());
+                if params::get(s, kind) == Some(v) || !params::set(s, kind, v) {
+                    return LabOutcome::Unchanged;
+                }
+                LabOutcome::Changed
+            }
+            LabAction::ResetScene => {
+                if self.scenes.remove(&(self.lesson, self.step)).is_some() {
+                    LabOutcome::Changed
+                } else {
+                    LabOutcome::Unchanged
+                }
+            }
+            LabAction::Choose(i) => {
+                let Some(q) = self.questions.get_mut(&(self.lesson, self.step)) else {
+                    return LabOutcome::Unchanged;
+                };
+                if i >= q.instance.choices.len() {
+                    return LabOutcome::Unchanged;
+                }
+                if q.instance.multiple {
+                    if let Some(k) = q.selection.iter().position(|&c| c == i) {
+                        q.selection.remove(k);
+                    } else {
+                        q.selection.push(i);
+                        q.selection.sort_unstable();
+                    }
+                } else {
+                    q.selection = vec![i];
+                }
+                LabOutcome::Changed
+            }
+            LabAction::EnterNumber(x) => match self.questions.get_mut(&(self.lesson, self.step)) {
+                Some(q) if q.instance.numeric.is_some() && x.is_finite() => {
+                    q.number = Some(x);
+                    LabOutcome::Changed
+                }
+                _ => LabOutcome::Unchanged,
+            },
+            LabAction::Submit => self.submit(),
+            LabAction::Reset { lesson, confirmed } => {
+                if !confirmed {
+                    return LabOutcome::NeedsConfirmation;
+                }
+                let mut e = self.event(EventKind::Reset);
+                match &lesson {
+                    Some(id) => e.lesson = Some(id.clone()),
+                    None => e.all = Some(true),
+                }
+                // The lab forgets the in-memory attempts; the log keeps them.
+                let idx: Option<usize> = lesson.as_ref().and_then(|id| self.course.lessons.iter().position(|l| &l.id == id));
+                self.questions.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
+                self.scenes.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
+                self.emit(e)
+            }
+            LabAction::Quit => {
+                let e = self.event(EventKind::SessionEnd);
+                self.emit(e)
+            }
+        }
+    }
+
+    fn go(&mut self, step: usize) -> LabOutcome {
+        if step >= self.current_lesson().steps.len() || step == self.step {
+            return LabOutcome::Unchanged;
+        }
+        self.step = step;
+        self.view_step()
+    }
+
+    fn submit(&mut self) -> LabOutcome {
+        let key = (self.lesson, self.step);
+        let Step::Question(question) = self.course.lessons[self.lesson].steps[self.step].clone() else {
+            return LabOutcome::Unchanged;
+        };
+        let lesson_id = self.current_lesson().id.clone();
+        let on_wrong = self.current_lesson().on_wrong;
+        let params = self.answer_params();
+        let now = self.clock.millis();
+        let Some(q) = self.questions.get_mut(&key) else {
+            return LabOutcome::Unchanged;
+        };
+        let response = match q.instance.numeric {
+            Some(_) => match q.number {
+                Some(x) => Response::Number(x),
+                None => return LabOutcome::Unchanged,
+            },
+            None if q.selection.is_empty() => return LabOutcome::Unchanged,
+            None => Response::Choices(q.selection.clone()),
+        };
+        let Ok(grade) = quiz::grade(&question, &q.instance, &response) else {
+            return LabOutcome::Unchanged;
+        };
+        let after_reveal = q.revealed;
+        // After a reveal an answer is logged but earns nothing.
+        let earned = if after_reveal && grade.credit.is_some() {
+            Grade {
+                correct: grade.correct,
+                credit: Some(0.0),
+            }
+        } else {
+            grade
+        };
+        q.attempts += 1;
+        if q.first.is_none() {
+            q.first = Some(earned);
+        }
+        q.last = Some(earned);
+        let wrong = earned.correct == Some(false);
+        if wrong && on_wrong == OnWrong::Reveal {
+            q.revealed = true;
+        }
+        let attempt = q.attempts;
+        let ms = now.saturating_sub(q.shown_at);
+        let labels = |v: &[usize]| v.iter().filter_map(|&i| LABELS.get(i).map(|c| c.to_string())).collect();
+        let answer = match &response {
+            Response::Number(x) => AnswerValue::Number(*x),
+            Response::Choices(v) => AnswerValue::Labels(labels(v)),
+        };
+        let feedback = Feedback {
+            correct: earned.correct,
+            credit: earned.credit,
+            attempt,
+            revealed: q.revealed,
+            explanations: q
+                .instance
+                .choices
+                .iter()
+                .zip(LABELS)
+                .map(|(c, l)| (l, c.explanation.clone()))
+                .collect(),
+            may_retry: question.graded && wrong && !q.revealed,
+        };
+        let seed = q.instance.seed;
+        let mut e = self.event(EventKind::Answer);
+        e.lesson = Some(lesson_id);
+        e.lesson_hash = Some(self.hashes[self.lesson].clone());
+        e.question = Some(question.id.clone());
+        e.seed = Some(seed.to_string());
+        e.mode = Some(if question.graded { Mode::Graded } else { Mode::Poll });
+        e.answer = Some(answer);
+        e.correct = earned.correct.map_or(LogGrade::Null, LogGrade::Value);
+        e.credit = earned.credit.map_or(LogGrade::Null, LogGrade::Value);
+        e.attempt = Some(attempt);
+        e.after_reveal = Some(after_reveal);
+        e.ms = Some(ms);
+        e.params = Some(params);
+        match self.emit(e) {
+            LabOutcome::LogError(m) => LabOutcome::LogError(m),
+            _ => LabOutcome::Graded(feedback),
+        }
+    }
+}
+
+/// A student's progress in one lesson, computed from the log.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LessonProgress {
+    /// Distinct steps viewed.
+    pub steps_seen: HashSet<usize>,
+    /// Distinct questions answered.
+    pub answered: HashSet<String>,
+    /// Sum of the last credit per graded question (ignoring resets: the last
+    /// answer ever counts).
+    pub score: f64,
+    /// The last step viewed: where to resume.
+    pub last_step: Option<usize>,
+}
+
+/// Progress per lesson id from a student's events (in log order).
+#[must_use]
+pub fn progress(events: &[Event]) -> HashMap<String, LessonProgress> {
+    let mut out: HashMap<String, LessonProgress> = HashMap::new();
+    let mut last_credit: HashMap<(String, String), f64> = HashMap::new();
+    for e in events {
+        let Some(l) = &e.lesson else { continue };
+        let p = out.entry(l.clone()).or_default();
+        match e.event {
+            EventKind::StepView => {
+                if let Some(s) = e.step {
+                    p.steps_seen.insert(s);
+                    p.last_step = Some(s);
+                }
+            }
+            EventKind::Answer => {
+                if let Some(q) = &e.question {
+                    p.answered.insert(q.clone());
+                    if let Some(c) = e.credit.value() {
+                        last_credit.insert((l.clone(), q.clone()), c);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    for ((l, _), c) in last_credit {
+        if let Some(p) = out.get_mut(&l) {
+            p.score += c;
+        }
+    }
+    out
+}

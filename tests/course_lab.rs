@@ -1,0 +1,115 @@
+//! A scripted sequence of actions produces exactly the expected log lines.
+
+use shadelab::app::{Clock, CourseLab, LabAction, LabOutcome};
+use shadelab::lesson::{self, Assets};
+use shadelab::log::Event;
+use std::cell::Cell;
+
+/// A clock that ticks one second per event and 1.5 s per `millis` read.
+struct FakeClock {
+    secs: Cell<i64>,
+    millis: Cell<u64>,
+}
+
+impl Clock for FakeClock {
+    fn now(&self) -> String {
+        let s = self.secs.get();
+        self.secs.set(s + 1);
+        shadelab::log::rfc3339(1_796_119_200 + s, 123)
+    }
+    fn millis(&self) -> u64 {
+        let m = self.millis.get();
+        self.millis.set(m + 1500);
+        m
+    }
+}
+
+const LESSON: &str = r#"(
+    format_version: 1, id: "tiny", title: "Tiny", summary: "A test lesson.",
+    steps: [
+        Scene(scene: (), params: [(param: Ka, min: 0.0, max: 1.0, step: 0.05)]),
+        Question(id: "pick", prompt: "Which?", answer: Choices(
+            choices: [(text: "one", explanation: "No."), (text: "two", explanation: "Yes.")],
+            key: ['B'])),
+        Question(id: "poll", prompt: "How sure?", graded: false, answer: Choices(
+            choices: [(text: "very", explanation: "Noted."), (text: "not", explanation: "Noted.")],
+            key: [])),
+    ],
+)"#;
+
+#[test]
+fn scripted_actions_write_exactly_these_lines() {
+    let course = lesson::load_course(vec![("tiny.ron".into(), LESSON.into())], Assets::Embedded)
+        .expect("the lesson is valid");
+    let hash = lesson::lesson_hash(&course.lessons[0]);
+    let clock = FakeClock {
+        secs: Cell::new(0),
+        millis: Cell::new(0),
+    };
+    let (mut lab, out) = CourseLab::new(course, "ada", "s-1", Vec::<Event>::new(), clock);
+    assert_eq!(out, LabOutcome::Changed);
+    let script = [
+        LabAction::OpenLesson(0),
+        LabAction::SetParam(lesson::ParamKind::Ka, 0.4),
+        LabAction::NextStep,
+        LabAction::Choose(0),
+        LabAction::Submit,
+        LabAction::Choose(1),
+        LabAction::Submit,
+        LabAction::NextStep,
+        LabAction::Choose(1),
+        LabAction::Submit,
+        LabAction::Reset {
+            lesson: Some("tiny".into()),
+            confirmed: false,
+        },
+        LabAction::Reset {
+            lesson: Some("tiny".into()),
+            confirmed: true,
+        },
+        LabAction::Quit,
+    ];
+    let mut outcomes = Vec::new();
+    for a in script {
+        outcomes.push(lab.apply(a));
+    }
+    assert!(matches!(&outcomes[4], LabOutcome::Graded(f) if f.correct == Some(false) && f.may_retry));
+    assert!(matches!(&outcomes[6], LabOutcome::Graded(f) if f.correct == Some(true) && f.attempt == 2));
+    assert!(matches!(&outcomes[9], LabOutcome::Graded(f) if f.correct.is_none()));
+    assert_eq!(outcomes[10], LabOutcome::NeedsConfirmation);
+    let app = env!("CARGO_PKG_VERSION");
+    let head = |t: u32, event: &str| {
+        format!(r#"{{"v":1,"t":"2026-12-01T10:00:{t:02}.123Z","event":"{event}","student":"ada","session":"s-1","app":"{app}""#)
+    };
+    let expected = [
+        format!("{}}}", head(0, "session_start")),
+        format!(r#"{},"lesson":"tiny"}}"#, head(1, "lesson_open")),
+        format!(r#"{},"lesson":"tiny","step":0}}"#, head(2, "step_view")),
+        format!(r#"{},"lesson":"tiny","step":1,"question":"pick"}}"#, head(3, "step_view")),
+        format!(
+            r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"pick","seed":"0","mode":"graded","answer":["A"],"correct":false,"credit":0.0,"attempt":1,"after_reveal":false,"ms":1500,"params":{{"ka":0.4}}}}"#,
+            head(4, "answer")
+        ),
+        format!(
+            r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"pick","seed":"0","mode":"graded","answer":["B"],"correct":true,"credit":1.0,"attempt":2,"after_reveal":false,"ms":3000,"params":{{"ka":0.4}}}}"#,
+            head(5, "answer")
+        ),
+        format!(r#"{},"lesson":"tiny","step":2,"question":"poll"}}"#, head(6, "step_view")),
+        format!(
+            r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"poll","seed":"0","mode":"poll","answer":["B"],"correct":null,"credit":null,"attempt":1,"after_reveal":false,"ms":1500,"params":{{"ka":0.4}}}}"#,
+            head(7, "answer")
+        ),
+        format!(r#"{},"lesson":"tiny"}}"#, head(8, "reset")),
+        format!("{}}}", head(9, "session_end")),
+    ];
+    let got: Vec<String> = lab.recorder().iter().map(Event::to_line).collect();
+    for (i, (g, e)) in got.iter().zip(&expected).enumerate() {
+        assert_eq!(g, e, "line {i}");
+    }
+    assert_eq!(got.len(), expected.len(), "{got:#?}");
+    let progress = shadelab::app::progress(lab.recorder());
+    let p = &progress["tiny"];
+    assert_eq!(p.answered.len(), 2);
+    assert_eq!(p.score, 1.0);
+    assert_eq!(p.last_step, Some(2));
+}
