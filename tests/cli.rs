@@ -844,3 +844,110 @@ bad! {
     diagram_theta_90: ["--diagram", "gonio", "--theta-i", "90", "--size", "16", "--out", "x.png"] => "--theta-i", 2;
     diagram_day_zero: ["--diagram", "insolation", "--day", "0", "--size", "16", "--out", "x.png"] => "--day", 2;
 }
+
+// ---------------------------------------------------------------------------
+// The course commands
+// ---------------------------------------------------------------------------
+
+#[test]
+fn check_passes_the_built_in_course_from_any_directory() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["check"]);
+    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let lines: Vec<&str> = r.stdout.lines().collect();
+    let ok = lines.iter().filter(|l| l.starts_with("ok ")).count();
+    assert!(ok >= 10, "{}", r.stdout);
+    assert!(
+        lines.last().is_some_and(|l| l.ends_with("lessons passed")),
+        "{}",
+        r.stdout
+    );
+}
+
+#[test]
+fn check_fails_a_broken_lesson_with_its_location() {
+    let dir = tempdir();
+    std::fs::write(
+        dir.path().join("bad.ron"),
+        "(\n  format_version: 1,\n  id: \"bad\",\n  titel: \"T\",\n  summary: \"S\",\n  steps: [],\n)\n",
+    )
+    .unwrap();
+    let r = run_in(dir.path(), &["check", "bad.ron"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stdout.contains("bad.ron:4:3:"), "{}", r.stdout);
+    assert!(r.stdout.contains("did you mean `title`?"), "{}", r.stdout);
+}
+
+#[test]
+fn lessons_json_lists_steps_with_indices_kinds_and_question_ids() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["lessons", "--json"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let lessons = v.as_array().expect("an array");
+    assert!(lessons.len() >= 10);
+    let kinds = ["text", "scene", "diagram", "compare", "code", "question"];
+    for l in lessons {
+        assert!(l["id"].is_string() && l["title"].is_string());
+        for (i, s) in l["steps"].as_array().expect("steps").iter().enumerate() {
+            assert_eq!(s["index"].as_u64(), Some(i as u64));
+            let kind = s["kind"].as_str().expect("kind");
+            assert!(kinds.contains(&kind), "{kind}");
+            assert_eq!(
+                kind == "question",
+                s.get("question").is_some_and(|q| q.is_string()),
+                "{s}"
+            );
+        }
+    }
+    let plain = run_in(dir.path(), &["lessons"]);
+    assert_eq!(plain.code, Some(0));
+    assert!(plain.stdout.contains("light-and-surfaces"));
+}
+
+#[test]
+fn render_writes_a_lesson_step() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["lessons", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let mut done = std::collections::HashSet::new();
+    for l in v.as_array().expect("array") {
+        let id = l["id"].as_str().expect("id");
+        for s in l["steps"].as_array().expect("steps") {
+            let kind = s["kind"].as_str().expect("kind").to_string();
+            if !["scene", "diagram", "compare"].contains(&kind.as_str())
+                || !done.insert(kind.clone())
+            {
+                continue;
+            }
+            let step = s["index"].to_string();
+            let name = format!("{kind}.png");
+            let out = render_ok(
+                dir.path(),
+                &[
+                    "--lesson", id, "--step", &step, "--size", "64", "--out", &name,
+                ],
+            );
+            assert!(
+                out.stdout.contains(&format!("lesson {id}, step {step}")),
+                "{}",
+                out.stdout
+            );
+            let img = image::open(dir.path().join(&name)).expect("PNG");
+            assert_eq!(img.height(), 64);
+        }
+    }
+    assert_eq!(
+        done.len(),
+        3,
+        "the course has scene, diagram and compare steps"
+    );
+}
+
+bad! {
+    lesson_unknown: ["--lesson", "nope", "--step", "0", "--out", "x.png"] => "--lesson", 2;
+    lesson_without_step: ["--lesson", "diffuse", "--out", "x.png"] => "--step", 2;
+    lesson_step_out_of_range: ["--lesson", "diffuse", "--step", "999", "--out", "x.png"] => "--step", 2;
+    lesson_text_step: ["--lesson", "light-and-surfaces", "--step", "0", "--out", "x.png"] => "--step", 2;
+    lesson_bad_choice: ["--lesson", "diffuse", "--step", "1", "--choice", "Z", "--out", "x.png"] => "--choice", 2;
+}

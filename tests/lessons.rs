@@ -81,7 +81,13 @@ fn every_lesson_loads_checks_renders_and_grades_its_key() {
                         assert_eq!(off.correct, Some(false), "{}/{}", l.id, q.id);
                     }
                     _ => {
-                        let right = grade(Response::Choices(inst.key.clone()));
+                        // A poll has no key: any choice is an answer.
+                        let key = if inst.key.is_empty() {
+                            vec![0]
+                        } else {
+                            inst.key.clone()
+                        };
+                        let right = grade(Response::Choices(key));
                         if q.graded {
                             assert_eq!(right.correct, Some(true), "{}/{}", l.id, q.id);
                             assert_eq!(right.credit, Some(1.0));

@@ -75,7 +75,10 @@ pub enum LabAction {
     Submit,
     /// Reset one lesson's progress (by id) or all; `confirmed` must be true
     /// (the front end asks first). History is never deleted.
-    Reset { lesson: Option<String>, confirmed: bool },
+    Reset {
+        lesson: Option<String>,
+        confirmed: bool,
+    },
     /// End the session.
     Quit,
 }
@@ -145,7 +148,13 @@ pub struct CourseLab<R: Recorder, C: Clock> {
 
 impl<R: Recorder, C: Clock> CourseLab<R, C> {
     /// Starts a session: records `session_start`.
-    pub fn new(course: Course, student: &str, session: &str, recorder: R, clock: C) -> (Self, LabOutcome) {
+    pub fn new(
+        course: Course,
+        student: &str,
+        session: &str,
+        recorder: R,
+        clock: C,
+    ) -> (Self, LabOutcome) {
         let hashes = course.lessons.iter().map(lesson::lesson_hash).collect();
         let mut lab = Self {
             course,
@@ -200,7 +209,9 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     #[must_use]
     pub fn current_scene(&self) -> Option<&Scene> {
         match self.current_step() {
-            Step::Scene { scene, .. } => Some(self.scenes.get(&(self.lesson, self.step)).unwrap_or(scene)),
+            Step::Scene { scene, .. } => {
+                Some(self.scenes.get(&(self.lesson, self.step)).unwrap_or(scene))
+            }
             _ => None,
         }
     }
@@ -268,7 +279,10 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         let mut out = BTreeMap::new();
         let l = self.current_lesson();
         for s in (0..self.step).rev() {
-            if let Step::Scene { scene, params: ps, .. } = &l.steps[s] {
+            if let Step::Scene {
+                scene, params: ps, ..
+            } = &l.steps[s]
+            {
                 let scene = self.scenes.get(&(self.lesson, s)).unwrap_or(scene);
                 for p in ps {
                     if let Some(v) = params::get(scene, p.param) {
@@ -307,7 +321,10 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             LabAction::GoToStep(s) => self.go(s),
             LabAction::SetParam(kind, value) => {
                 let key = (self.lesson, self.step);
-                let Step::Scene { scene, params: ps, .. } = &self.course.lessons[self.lesson].steps[self.step] else {
+                let Step::Scene {
+                    scene, params: ps, ..
+                } = &self.course.lessons[self.lesson].steps[self.step]
+                else {
                     return LabOutcome::Unchanged;
                 };
                 let Some(p) = ps.iter().find(|p| p.param == kind) else {
@@ -367,8 +384,11 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                     None => e.all = Some(true),
                 }
                 // The lab forgets the in-memory attempts; the log keeps them.
-                let idx: Option<usize> = lesson.as_ref().and_then(|id| self.course.lessons.iter().position(|l| &l.id == id));
-                self.questions.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
+                let idx: Option<usize> = lesson
+                    .as_ref()
+                    .and_then(|id| self.course.lessons.iter().position(|l| &l.id == id));
+                self.questions
+                    .retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 self.scenes.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 self.emit(e)
             }
@@ -389,7 +409,8 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
 
     fn submit(&mut self) -> LabOutcome {
         let key = (self.lesson, self.step);
-        let Step::Question(question) = self.course.lessons[self.lesson].steps[self.step].clone() else {
+        let Step::Question(question) = self.course.lessons[self.lesson].steps[self.step].clone()
+        else {
             return LabOutcome::Unchanged;
         };
         let lesson_id = self.current_lesson().id.clone();
@@ -431,7 +452,11 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         }
         let attempt = q.attempts;
         let ms = now.saturating_sub(q.shown_at);
-        let labels = |v: &[usize]| v.iter().filter_map(|&i| LABELS.get(i).map(|c| c.to_string())).collect();
+        let labels = |v: &[usize]| {
+            v.iter()
+                .filter_map(|&i| LABELS.get(i).map(|c| c.to_string()))
+                .collect()
+        };
         let answer = match &response {
             Response::Number(x) => AnswerValue::Number(*x),
             Response::Choices(v) => AnswerValue::Labels(labels(v)),
@@ -456,7 +481,11 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         e.lesson_hash = Some(self.hashes[self.lesson].clone());
         e.question = Some(question.id.clone());
         e.seed = Some(seed.to_string());
-        e.mode = Some(if question.graded { Mode::Graded } else { Mode::Poll });
+        e.mode = Some(if question.graded {
+            Mode::Graded
+        } else {
+            Mode::Poll
+        });
         e.answer = Some(answer);
         e.correct = earned.correct.map_or(LogGrade::Null, LogGrade::Value);
         e.credit = earned.credit.map_or(LogGrade::Null, LogGrade::Value);

@@ -43,6 +43,20 @@ pub fn pixmap_to_film(p: &tiny_skia::Pixmap) -> Film {
     film
 }
 
+/// A choice's figure with any diagram title left out unless the lesson
+/// gives one: a gonio diagram's default title names its model, which would
+/// give the answer away.
+#[must_use]
+pub fn untitled(f: &Figure) -> Figure {
+    let mut f = f.clone();
+    if let Figure::Diagram { diagram, .. } = &mut f
+        && diagram.title.is_none()
+    {
+        diagram.title = Some(String::new());
+    }
+    f
+}
+
 /// The figures of step `index`: its image(s) in order (a compare step's
 /// panels; a question's own figure first, then its choices' figures), each
 /// with its label (`None` for the step's or question's own figure).
@@ -80,7 +94,7 @@ pub fn step_figures(
             if matches!(q.answer, Answer::Choices { .. }) {
                 for (c, l) in inst.choices.iter().zip(LABELS) {
                     if let Some(f) = &c.figure {
-                        v.push((Some(l), f.clone()));
+                        v.push((Some(l), untitled(f)));
                     }
                 }
             }

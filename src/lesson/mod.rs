@@ -14,7 +14,7 @@ pub use check::{
     load_files, locate_assets,
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
-pub use figures::{pixmap_to_film, render_all, render_figure, step_figures};
+pub use figures::{pixmap_to_film, render_all, render_figure, step_figures, untitled};
 pub use hash::{lesson_hash, without_answers};
 pub use load::{LessonError, parse};
 pub use schema::*;

@@ -164,7 +164,7 @@ pub enum ParamKind {
     LightEl,
     ViewAz,
     ViewEl,
-    /// The first spot light's half-angle θ, falloff exponent, inner angle.
+    /// The first spot light's half-angle θ and falloff exponent.
     SpotAngle,
     SpotExponent,
     BumpStrength,
@@ -172,7 +172,9 @@ pub enum ParamKind {
     ScaleY,
     /// The Earth's day of the year.
     Day,
-    /// BRDF parameters: Oren-Nayar σ, GGX α, Ward αx and αy.
+    /// BRDF parameters: Oren-Nayar σ, GGX α, Ward αx and αy. (`Kd`, `Ks`
+    /// and `Shininess` set the material's, which the lecture's models use;
+    /// a BRDF with its own kd, ks or n does not read them.)
     Sigma,
     Alpha,
     AlphaX,

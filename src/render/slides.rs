@@ -85,6 +85,9 @@ pub struct DiagramRequest {
     pub days: Vec<u32>,
     /// Lobes: the exponents n of cos^n α.
     pub exponents: Vec<f64>,
+    /// Gonio: the title; `None` names the scene's model. A question's choice
+    /// diagrams are drawn untitled, so the title cannot give the answer away.
+    pub title: Option<String>,
 }
 
 impl Default for DiagramRequest {
@@ -100,6 +103,7 @@ impl Default for DiagramRequest {
                 seasons::DECEMBER_SOLSTICE_DAY,
             ],
             exponents: diagram::DEFAULT_EXPONENTS.to_vec(),
+            title: None,
         }
     }
 }
@@ -162,7 +166,7 @@ pub fn draw(
         DiagramKind::Gonio => {
             let theta_i = request.theta_i_deg.to_radians();
             let radiance = |theta_o: f64| reflected_radiance(scene, theta_i, theta_o);
-            let title = model_title(scene);
+            let title = request.title.clone().unwrap_or_else(|| model_title(scene));
             diagram::gonio(
                 &GonioParams {
                     theta_i_deg: request.theta_i_deg,
