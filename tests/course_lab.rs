@@ -73,19 +73,28 @@ fn scripted_actions_write_exactly_these_lines() {
     for a in script {
         outcomes.push(lab.apply(a));
     }
-    assert!(matches!(&outcomes[4], LabOutcome::Graded(f) if f.correct == Some(false) && f.may_retry));
-    assert!(matches!(&outcomes[6], LabOutcome::Graded(f) if f.correct == Some(true) && f.attempt == 2));
+    assert!(
+        matches!(&outcomes[4], LabOutcome::Graded(f) if f.correct == Some(false) && f.may_retry)
+    );
+    assert!(
+        matches!(&outcomes[6], LabOutcome::Graded(f) if f.correct == Some(true) && f.attempt == 2)
+    );
     assert!(matches!(&outcomes[9], LabOutcome::Graded(f) if f.correct.is_none()));
     assert_eq!(outcomes[10], LabOutcome::NeedsConfirmation);
     let app = env!("CARGO_PKG_VERSION");
     let head = |t: u32, event: &str| {
-        format!(r#"{{"v":1,"t":"2026-12-01T10:00:{t:02}.123Z","event":"{event}","student":"ada","session":"s-1","app":"{app}""#)
+        format!(
+            r#"{{"v":1,"t":"2026-12-01T10:00:{t:02}.123Z","event":"{event}","student":"ada","session":"s-1","app":"{app}""#
+        )
     };
     let expected = [
         format!("{}}}", head(0, "session_start")),
         format!(r#"{},"lesson":"tiny"}}"#, head(1, "lesson_open")),
         format!(r#"{},"lesson":"tiny","step":0}}"#, head(2, "step_view")),
-        format!(r#"{},"lesson":"tiny","step":1,"question":"pick"}}"#, head(3, "step_view")),
+        format!(
+            r#"{},"lesson":"tiny","step":1,"question":"pick"}}"#,
+            head(3, "step_view")
+        ),
         format!(
             r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"pick","seed":"0","mode":"graded","answer":["A"],"correct":false,"credit":0.0,"attempt":1,"after_reveal":false,"ms":1500,"params":{{"ka":0.4}}}}"#,
             head(4, "answer")
@@ -94,7 +103,10 @@ fn scripted_actions_write_exactly_these_lines() {
             r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"pick","seed":"0","mode":"graded","answer":["B"],"correct":true,"credit":1.0,"attempt":2,"after_reveal":false,"ms":3000,"params":{{"ka":0.4}}}}"#,
             head(5, "answer")
         ),
-        format!(r#"{},"lesson":"tiny","step":2,"question":"poll"}}"#, head(6, "step_view")),
+        format!(
+            r#"{},"lesson":"tiny","step":2,"question":"poll"}}"#,
+            head(6, "step_view")
+        ),
         format!(
             r#"{},"lesson":"tiny","lesson_hash":"{hash}","question":"poll","seed":"0","mode":"poll","answer":["B"],"correct":null,"credit":null,"attempt":1,"after_reveal":false,"ms":1500,"params":{{"ka":0.4}}}}"#,
             head(7, "answer")
