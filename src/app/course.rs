@@ -27,6 +27,12 @@ impl Recorder for Vec<Event> {
     }
 }
 
+impl Recorder for Box<dyn Recorder + Send> {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        (**self).record(event)
+    }
+}
+
 /// The time, for events (`t`) and answer durations (`ms`).
 pub trait Clock {
     /// RFC 3339 UTC with milliseconds.

@@ -278,10 +278,30 @@ pub fn render_step(
     let mut renderer = Renderer::new();
     let films: Vec<Film> = chosen
         .iter()
-        .map(|(_, f)| lesson::render_figure(f, settings, &mut renderer))
-        .collect::<Result<_, _>>()
+        .map(|(label, f)| {
+            let film = lesson::render_figure(f, settings, &mut renderer)?;
+            Ok(match label {
+                Some(l) if chosen.len() > 1 => labelled(&film, *l)?,
+                _ => film,
+            })
+        })
+        .collect::<Result<_, String>>()
         .map_err(|e| usage(format!("--step: {e}")))?;
     Ok(side_by_side(&films))
+}
+
+/// `film` with its panel label drawn in the top-left corner.
+fn labelled(film: &Film, label: char) -> Result<Film, String> {
+    let (w, h) = (film.width() as u32, film.height() as u32);
+    let mut pixmap = tiny_skia::Pixmap::from_vec(
+        film.to_srgb8_rgba(),
+        tiny_skia::IntSize::from_wh(w, h).ok_or("an empty image")?,
+    )
+    .ok_or("an image of the wrong size")?;
+    let size = (film.height().min(film.width()) as f32 / 9.0).max(10.0);
+    shadelab::render::diagram::draw_label(&mut pixmap, &label.to_string(), size)
+        .map_err(|e| e.to_string())?;
+    Ok(lesson::pixmap_to_film(&pixmap))
 }
 
 /// Films of one height laid out left to right with a 4-pixel gap.

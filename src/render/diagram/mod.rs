@@ -34,6 +34,38 @@ use tiny_skia::{
 /// The largest width or height a diagram is drawn at, pixels.
 pub const MAX_DIAGRAM_SIZE: u32 = 16384;
 
+/// Draws a panel label (such as "A") in a white box at the top-left corner
+/// of `pixmap`, `size` pixels per em: how a compare step's panels are
+/// marked on a slide.
+pub fn draw_label(pixmap: &mut Pixmap, label: &str, size: f32) -> Result<(), DiagramError> {
+    let font = text::font()?;
+    let pad = 0.3 * size;
+    let bx = text::measure(
+        &font,
+        label,
+        size,
+        Markup::Plain,
+        (pad, pad),
+        (HAlign::Left, VAlign::Top),
+    );
+    if let Some(rect) = tiny_skia::Rect::from_ltrb(0.0, 0.0, bx.x1 + pad, bx.y1 + pad) {
+        let mut paint = Paint::default();
+        paint.set_color(Color::WHITE);
+        pixmap.fill_rect(rect, &paint, Transform::identity(), None);
+    }
+    text::draw(
+        pixmap,
+        &font,
+        label,
+        size,
+        Markup::Plain,
+        Color::BLACK,
+        (pad, pad),
+        (HAlign::Left, VAlign::Top),
+    );
+    Ok(())
+}
+
 /// Why a diagram could not be drawn. Each message names the parameter and
 /// what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
