@@ -127,3 +127,25 @@ fn every_lesson_loads_checks_renders_and_grades_its_key() {
     }
     println!("{} lessons, {questions} questions", course.lessons.len());
 }
+
+/// A lesson an instructor wrote from `docs/LESSONS.md` alone (no source,
+/// no other lesson) passes the checker and renders.
+#[test]
+fn a_lesson_written_from_the_docs_alone_passes() {
+    let path = std::path::PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/instructor/two_lights.ron"
+    ));
+    let course = lesson::load_files(&[path]).unwrap_or_else(|errors| {
+        panic!(
+            "{}",
+            errors
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("\n")
+        )
+    });
+    let l = &course.lessons[0];
+    assert!(lesson::render_all(l, "instructor", 48).expect("renders") > 0);
+}

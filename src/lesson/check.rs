@@ -9,6 +9,7 @@ use super::schema::{
 use crate::render::mesh::MeshKind;
 use crate::render::slides::{self, DiagramRequest};
 use crate::render::{HIGH_POLY, Scene};
+use crate::shade::Light;
 use std::collections::HashSet;
 use std::path::{Component, Path, PathBuf};
 
@@ -357,7 +358,23 @@ pub fn check_lesson(lesson: &Lesson, file: &str, assets: &Assets) -> Vec<LessonE
         let s = Some(i);
         let scene_problems =
             |scene: &Scene, what: &str, at: &mut dyn FnMut(Option<usize>, String)| {
-                if let Err(e) = scene.validate() {
+                // The loader normalises directions; only a zero one is left.
+                let zero = scene.lights.iter().enumerate().find_map(|(k, l)| match *l {
+                    Light::Directional { direction, .. } | Light::Spot { direction, .. }
+                        if direction == glam::Vec3::ZERO =>
+                    {
+                        Some(k + 1)
+                    }
+                    _ => None,
+                });
+                if let Some(k) = zero {
+                    at(
+                        s,
+                        format!(
+                            "{what}: light {k}: direction (0, 0, 0) is zero; expected a non-zero vector (toward the light, or a spot's axis)"
+                        ),
+                    );
+                } else if let Err(e) = scene.validate() {
                     at(s, format!("{what}: {e}"));
                 }
                 for name in asset_names(scene) {
@@ -413,8 +430,21 @@ pub fn check_lesson(lesson: &Lesson, file: &str, assets: &Assets) -> Vec<LessonE
                 scene,
                 params,
                 overlays,
+                hidden,
                 ..
             } => {
+                let mut seen_hidden = HashSet::new();
+                for &k in hidden {
+                    if !seen_hidden.insert(k) {
+                        at(s, format!("hidden {}: listed twice", k.name()));
+                    }
+                    if params::get(scene, k).is_none() {
+                        at(
+                            s,
+                            format!("hidden {}: the scene has no such value", k.name()),
+                        );
+                    }
+                }
                 scene_problems(scene, "scene", &mut at);
                 let mut seen = HashSet::new();
                 for p in params {
@@ -587,6 +617,12 @@ fn question_problems(q: &Question) -> Vec<String> {
             if uniq.len() != key.len() {
                 out.push("key: a label is listed twice".into());
             }
+            if !q.graded && !key.is_empty() {
+                out.push(
+                    "key: a poll (graded: false) has no right answer; leave the key empty: key: []"
+                        .into(),
+                );
+            }
             if q.graded {
                 if key.is_empty() {
                     out.push("key: expected the label of the right choice; a graded question needs one (or graded: false for a poll)".into());
@@ -615,6 +651,10 @@ fn question_problems(q: &Question) -> Vec<String> {
             };
             if !(t.is_finite() && t > 0.0) {
                 out.push(format!("tolerance: expected a finite number > 0, got {t}"));
+            } else if matches!(tolerance, Tolerance::Relative(_)) && *value == 0.0 {
+                out.push(format!(
+                    "tolerance: Relative({t}) of the value 0 accepts only exactly 0; use Absolute(…)"
+                ));
             }
             if explanation.trim().is_empty() {
                 out.push("explanation: expected one (shown after answering)".into());

@@ -53,16 +53,19 @@ fn options() -> ron::Options {
 /// from [`super::check`]).
 pub fn parse(source: &str, file: &str) -> Result<Lesson, LessonError> {
     let mut lesson: Lesson = options().from_str(source).map_err(|e| {
-        let mut message = describe(&e.code);
-        if doubled_parenthesis(source, e.span.start.line, e.span.start.col) {
-            message.push_str(
-                "; a variant holding one value takes its fields directly: write `Scene(model: …)`, not `Scene((model: …))`",
-            );
+        let (line, col) = (e.span.start.line, e.span.start.col);
+        let (line, col, message) = locate_value_error(source, line, col, &e.code)
+            .unwrap_or_else(|| (line, col, describe(&e.code)));
+        let mut message = message;
+        if let Some(name) = doubled_parenthesis(source, line, col) {
+            message.push_str(&format!(
+                "; a variant holding one value takes its fields directly: write `{name}(field: …)`, not `{name}((field: …))`"
+            ));
         }
         LessonError {
             file: file.to_string(),
-            line: Some(e.span.start.line),
-            column: Some(e.span.start.col),
+            line: Some(line),
+            column: Some(col),
             lesson: None,
             step: None,
             message,
@@ -72,17 +75,136 @@ pub fn parse(source: &str, file: &str) -> Result<Lesson, LessonError> {
     Ok(lesson)
 }
 
-/// Whether the error at 1-based (line, col) sits on a doubled `((`, a
-/// newtype variant written with the parentheses the extension makes
-/// unnecessary.
-fn doubled_parenthesis(source: &str, line: usize, col: usize) -> bool {
-    let Some(text) = source.lines().nth(line.saturating_sub(1)) else {
-        return false;
+/// The character offset of 1-based (line, col) in `source`.
+fn offset(source: &str, line: usize, col: usize) -> Option<usize> {
+    let mut chars = 0;
+    for (k, text) in source.split('\n').enumerate() {
+        if k + 1 == line {
+            return Some(chars + col.saturating_sub(1).min(text.chars().count()));
+        }
+        chars += text.chars().count() + 1;
+    }
+    None
+}
+
+/// 1-based (line, col) of character offset `at`.
+fn position(source: &str, at: usize) -> (usize, usize) {
+    let (mut line, mut col) = (1, 1);
+    for c in source.chars().take(at) {
+        if c == '\n' {
+            line += 1;
+            col = 1;
+        } else {
+            col += 1;
+        }
+    }
+    (line, col)
+}
+
+/// For an error about a value (a wrong type, a decimal where an integer
+/// belongs): the value's own position and a message naming the field and
+/// what was found, e.g. `format_version: expected an integer, found the
+/// string "1"`.
+fn locate_value_error(
+    source: &str,
+    line: usize,
+    col: usize,
+    code: &ron::Error,
+) -> Option<(usize, usize, String)> {
+    let chars: Vec<char> = source.chars().collect();
+    let mut at = offset(source, line, col)?;
+    // The value starts at the first non-blank character from the error.
+    while chars.get(at).is_some_and(|c| c.is_whitespace()) {
+        at += 1;
+    }
+    let decimal_after_integer = matches!(code, ron::Error::ExpectedComma)
+        && chars.get(at) == Some(&'.')
+        && chars.get(at + 1).is_some_and(char::is_ascii_digit);
+    let expected = match code {
+        ron::Error::ExpectedInteger => "an integer",
+        ron::Error::ExpectedFloat => "a number",
+        ron::Error::ExpectedString | ron::Error::ExpectedStringEnd => "a string in double quotes",
+        ron::Error::ExpectedBoolean => "true or false",
+        ron::Error::ExpectedChar => "a character in single quotes, such as 'B'",
+        ron::Error::ExpectedArray => "a list in [ ]",
+        ron::Error::ExpectedOption => "a value or None",
+        ron::Error::ExpectedStructLike => "fields in ( )",
+        _ if decimal_after_integer => "an integer",
+        _ => return None,
     };
-    let chars: Vec<char> = text.chars().collect();
-    let here = col.saturating_sub(1);
-    (here.saturating_sub(2)..=here)
-        .any(|k| chars.get(k) == Some(&'(') && k > 0 && chars.get(k - 1) == Some(&'('))
+    if decimal_after_integer {
+        while at > 0 && chars[at - 1].is_ascii_digit() {
+            at -= 1;
+        }
+    }
+    // The field: the identifier before the `:` before the value.
+    let mut k = at;
+    while k > 0 && chars[k - 1].is_whitespace() {
+        k -= 1;
+    }
+    let field = if k > 0 && chars[k - 1] == ':' {
+        let end = k - 1;
+        let mut b = end;
+        while b > 0 && chars[b - 1].is_whitespace() {
+            b -= 1;
+        }
+        let stop = b;
+        while b > 0 && (chars[b - 1].is_alphanumeric() || chars[b - 1] == '_') {
+            b -= 1;
+        }
+        Some(chars[b..stop].iter().collect::<String>())
+    } else {
+        None
+    };
+    let found: String = chars[at..]
+        .iter()
+        .take_while(|c| !matches!(c, ',' | ')' | ']' | '\n'))
+        .take(40)
+        .collect::<String>()
+        .trim()
+        .to_string();
+    let what = if found.starts_with('"') {
+        format!("the string {found}")
+    } else if decimal_after_integer || found.contains('.') {
+        format!("the decimal {found}")
+    } else if found.is_empty() {
+        "nothing".to_string()
+    } else {
+        format!("`{found}`")
+    };
+    let (l, c) = position(source, at);
+    let message = match field {
+        Some(f) if !f.is_empty() => format!("{f}: expected {expected}, found {what}"),
+        _ => format!("expected {expected}, found {what}"),
+    };
+    Some((l, c, message))
+}
+
+/// The variant name when the error at 1-based (line, col) sits on a doubled
+/// `((` (possibly across lines and blanks): a newtype variant written with
+/// the parentheses the extension makes unnecessary.
+fn doubled_parenthesis(source: &str, line: usize, col: usize) -> Option<String> {
+    let chars: Vec<char> = source.chars().collect();
+    let at = offset(source, line, col)?;
+    // Back from the error to the inner `(`, then to the outer one.
+    let mut k = at.min(chars.len());
+    let back_to_paren = |mut k: usize| {
+        while k > 0 && chars[k - 1].is_whitespace() {
+            k -= 1;
+        }
+        (k > 0 && chars[k - 1] == '(').then(|| k - 1)
+    };
+    if chars.get(k) == Some(&'(') {
+        k += 1;
+    }
+    let inner = back_to_paren(k)?;
+    let outer = back_to_paren(inner)?;
+    let mut b = outer;
+    while b > 0 && (chars[b - 1].is_alphanumeric() || chars[b - 1] == '_') {
+        b -= 1;
+    }
+    let name: String = chars[b..outer].iter().collect();
+    (!name.is_empty()).then_some(name)
 }
 
 /// The parser's message, with a suggestion for a near-miss name.

@@ -162,6 +162,37 @@ pub fn draw(
     height: u32,
 ) -> Result<tiny_skia::Pixmap, String> {
     let e = |e: diagram::DiagramError| e.to_string();
+    // The request's own field names in messages (the diagrams name theirs).
+    let range = |name: &str, v: f64, lo: f64, hi: f64, hi_open: bool| {
+        let ok = v.is_finite() && v >= lo && if hi_open { v < hi } else { v <= hi };
+        if ok {
+            Ok(())
+        } else {
+            Err(format!(
+                "{name}: expected {lo} to {hi} degrees{}, got {v}",
+                if hi_open {
+                    " (not including the end)"
+                } else {
+                    ""
+                }
+            ))
+        }
+    };
+    match request.kind {
+        DiagramKind::Gonio | DiagramKind::Vectors => {
+            range("theta_i_deg", request.theta_i_deg, 0.0, 90.0, true)?;
+        }
+        DiagramKind::Cube => range("angle_deg", request.angle_deg, 0.0, 90.0, true)?,
+        _ => {}
+    }
+    if request.kind == DiagramKind::Vectors
+        && (request.theta_o_deg.is_nan() || request.theta_o_deg.abs() >= 90.0)
+    {
+        return Err(format!(
+            "theta_o_deg: expected an angle strictly between -90 and 90 degrees, got {}",
+            request.theta_o_deg
+        ));
+    }
     match request.kind {
         DiagramKind::Gonio => {
             let theta_i = request.theta_i_deg.to_radians();
