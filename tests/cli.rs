@@ -951,3 +951,63 @@ bad! {
     lesson_text_step: ["--lesson", "light-and-surfaces", "--step", "0", "--out", "x.png"] => "--step", 2;
     lesson_bad_choice: ["--lesson", "diffuse", "--step", "1", "--choice", "Z", "--out", "x.png"] => "--choice", 2;
 }
+
+#[test]
+fn export_copies_a_log_and_refuses_to_overwrite_without_force() {
+    let dir = tempdir();
+    let line = r#"{"v":1,"t":"2026-12-01T10:00:00.123Z","event":"session_start","student":"ada","session":"s","app":"0.1.0"}"#;
+    std::fs::write(dir.path().join("l.jsonl"), format!("{line}\n")).unwrap();
+    let ok = run_in(
+        dir.path(),
+        &["export", "--log", "l.jsonl", "--out", "copy.jsonl"],
+    );
+    assert_eq!(ok.code, Some(0), "{}", ok.stderr);
+    assert!(
+        ok.stdout.starts_with("wrote copy.jsonl (1 events"),
+        "{}",
+        ok.stdout
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("copy.jsonl")).unwrap(),
+        std::fs::read(dir.path().join("l.jsonl")).unwrap()
+    );
+    let again = run_in(
+        dir.path(),
+        &["export", "--log", "l.jsonl", "--out", "copy.jsonl"],
+    );
+    assert_eq!(again.code, Some(2));
+    assert!(again.stderr.contains("--force"), "{}", again.stderr);
+    let forced = run_in(
+        dir.path(),
+        &[
+            "export",
+            "--log",
+            "l.jsonl",
+            "--out",
+            "copy.jsonl",
+            "--force",
+        ],
+    );
+    assert_eq!(forced.code, Some(0), "{}", forced.stderr);
+    let missing = run_in(
+        dir.path(),
+        &["export", "--log", "none.jsonl", "--out", "x.jsonl"],
+    );
+    assert_eq!(missing.code, Some(1));
+    assert!(
+        missing.stderr.starts_with("error: --log: "),
+        "{}",
+        missing.stderr
+    );
+}
+
+#[test]
+fn the_window_refuses_an_unknown_lesson_or_student_before_opening() {
+    let dir = tempdir();
+    let r = run_in(dir.path(), &["--lesson", "nope"]);
+    assert_eq!(r.code, Some(2));
+    assert!(r.stderr.starts_with("error: --lesson: "), "{}", r.stderr);
+    let s = run_in(dir.path(), &["--student", "has spaces"]);
+    assert_eq!(s.code, Some(2));
+    assert!(s.stderr.starts_with("error: --student: "), "{}", s.stderr);
+}

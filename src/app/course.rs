@@ -14,10 +14,64 @@ use crate::render::Scene;
 use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Where log events go. The lab's recorder syncs each event to disk before
-/// returning `Ok`; an `Err` means it is held and retried, and the front end
-/// shows the message.
+/// returning `Ok`; an `Err` means the recorder holds the event (in order,
+/// with any held before it) and retries on the next record or [`retry`],
+/// and the front end shows the message.
+///
+/// [`retry`]: Recorder::retry
 pub trait Recorder {
     fn record(&mut self, event: Event) -> Result<(), String>;
+    /// Whether events are held unsaved (quitting should warn).
+    fn has_unsaved(&self) -> bool {
+        false
+    }
+    /// Tries the held events again.
+    fn retry(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    /// The events already in the log before this session (the lab resumes
+    /// each lesson where they left it).
+    fn history(&self) -> Vec<Event> {
+        Vec::new()
+    }
+}
+
+/// A recorder with the log's earlier events, read when it was opened.
+#[derive(Debug)]
+pub struct WithHistory<R> {
+    pub inner: R,
+    pub history: Vec<Event>,
+}
+
+impl<R: Recorder> Recorder for WithHistory<R> {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        self.inner.record(event)
+    }
+    fn has_unsaved(&self) -> bool {
+        self.inner.has_unsaved()
+    }
+    fn retry(&mut self) -> Result<(), String> {
+        self.inner.retry()
+    }
+    fn history(&self) -> Vec<Event> {
+        self.history.clone()
+    }
+}
+
+impl<S: crate::log::Sink> Recorder for crate::log::LogWriter<S> {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        crate::log::LogWriter::record(self, &event)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+    fn has_unsaved(&self) -> bool {
+        crate::log::LogWriter::has_unsaved(self)
+    }
+    fn retry(&mut self) -> Result<(), String> {
+        crate::log::LogWriter::retry(self)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
 }
 
 impl Recorder for Vec<Event> {
@@ -30,6 +84,15 @@ impl Recorder for Vec<Event> {
 impl Recorder for Box<dyn Recorder + Send> {
     fn record(&mut self, event: Event) -> Result<(), String> {
         (**self).record(event)
+    }
+    fn has_unsaved(&self) -> bool {
+        (**self).has_unsaved()
+    }
+    fn retry(&mut self) -> Result<(), String> {
+        (**self).retry()
+    }
+    fn history(&self) -> Vec<Event> {
+        (**self).history()
     }
 }
 
@@ -119,6 +182,9 @@ pub struct Feedback {
     pub explanations: Vec<(char, String)>,
     /// Whether the student may answer again.
     pub may_retry: bool,
+    /// The log's error if the answer could not be saved yet (the recorder
+    /// holds it and retries): the feedback stands, the save is pending.
+    pub log_error: Option<String>,
 }
 
 /// A question's state for this student.
@@ -148,8 +214,8 @@ pub struct CourseLab<R: Recorder, C: Clock> {
     hashes: Vec<String>,
     recorder: R,
     clock: C,
-    /// Events the recorder refused, oldest first, retried on every action.
-    unsaved: Vec<Event>,
+    /// Per lesson id, the step to reopen it at (the last one viewed).
+    resume: HashMap<String, usize>,
 }
 
 impl<R: Recorder, C: Clock> CourseLab<R, C> {
@@ -161,7 +227,17 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         recorder: R,
         clock: C,
     ) -> (Self, LabOutcome) {
-        let hashes = course.lessons.iter().map(lesson::lesson_hash).collect();
+        let hashes = course.hashes.clone();
+        // Only this student's history: a shared log file is not theirs.
+        let history: Vec<Event> = recorder
+            .history()
+            .into_iter()
+            .filter(|e| e.student == student)
+            .collect();
+        let resume = progress(&history)
+            .into_iter()
+            .filter_map(|(id, p)| Some((id, p.last_step?)))
+            .collect();
         let mut lab = Self {
             course,
             student: student.to_string(),
@@ -173,7 +249,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             hashes,
             recorder,
             clock,
-            unsaved: Vec::new(),
+            resume,
         };
         let e = lab.event(EventKind::SessionStart);
         let out = lab.emit(e);
@@ -231,23 +307,27 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     /// Whether some events could not be saved yet (quitting should warn).
     #[must_use]
     pub fn has_unsaved(&self) -> bool {
-        !self.unsaved.is_empty()
+        self.recorder.has_unsaved()
+    }
+
+    /// Tries the log's held events again.
+    pub fn retry_log(&mut self) -> LabOutcome {
+        match self.recorder.retry() {
+            Ok(()) => LabOutcome::Changed,
+            Err(m) => LabOutcome::LogError(m),
+        }
     }
 
     fn event(&self, kind: EventKind) -> Event {
         Event::new(kind, self.clock.now(), &self.student, &self.session)
     }
 
-    /// Hands an event (after any held ones) to the recorder.
+    /// Hands an event to the recorder (which holds it if it cannot save it).
     fn emit(&mut self, e: Event) -> LabOutcome {
-        self.unsaved.push(e);
-        while let Some(first) = self.unsaved.first().cloned() {
-            if let Err(m) = self.recorder.record(first) {
-                return LabOutcome::LogError(m);
-            }
-            self.unsaved.remove(0);
+        match self.recorder.record(e) {
+            Ok(()) => LabOutcome::Changed,
+            Err(m) => LabOutcome::LogError(m),
         }
-        LabOutcome::Changed
     }
 
     fn view_step(&mut self) -> LabOutcome {
@@ -311,7 +391,13 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                     return LabOutcome::Unchanged;
                 }
                 self.lesson = i;
-                self.step = 0;
+                let l = &self.course.lessons[i];
+                self.step = self
+                    .resume
+                    .get(&l.id)
+                    .copied()
+                    .filter(|&s| s < l.steps.len())
+                    .unwrap_or(0);
                 let mut e = self.event(EventKind::LessonOpen);
                 e.lesson = Some(self.course.lessons[i].id.clone());
                 if let LabOutcome::LogError(m) = self.emit(e) {
@@ -434,8 +520,19 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             None if q.selection.is_empty() => return LabOutcome::Unchanged,
             None => Response::Choices(q.selection.clone()),
         };
+        let exam = self.course.exam && question.graded;
         let Ok(grade) = quiz::grade(&question, &q.instance, &response) else {
             return LabOutcome::Unchanged;
+        };
+        // An exam copy has no key: the answer is recorded ungraded, for the
+        // instructor's key (`shadelab report --key`).
+        let grade = if exam {
+            Grade {
+                correct: None,
+                credit: None,
+            }
+        } else {
+            grade
         };
         let after_reveal = q.revealed;
         // After a reveal an answer is logged but earns nothing.
@@ -480,6 +577,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 .map(|(c, l)| (l, c.explanation.clone()))
                 .collect(),
             may_retry: question.graded && wrong && !q.revealed,
+            log_error: None,
         };
         let seed = q.instance.seed;
         let mut e = self.event(EventKind::Answer);
@@ -487,7 +585,9 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         e.lesson_hash = Some(self.hashes[self.lesson].clone());
         e.question = Some(question.id.clone());
         e.seed = Some(seed.to_string());
-        e.mode = Some(if question.graded {
+        e.mode = Some(if exam {
+            Mode::Exam
+        } else if question.graded {
             Mode::Graded
         } else {
             Mode::Poll
@@ -499,10 +599,11 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         e.after_reveal = Some(after_reveal);
         e.ms = Some(ms);
         e.params = Some(params);
-        match self.emit(e) {
-            LabOutcome::LogError(m) => LabOutcome::LogError(m),
-            _ => LabOutcome::Graded(feedback),
+        let mut feedback = feedback;
+        if let LabOutcome::LogError(m) = self.emit(e) {
+            feedback.log_error = Some(m);
         }
+        LabOutcome::Graded(feedback)
     }
 }
 

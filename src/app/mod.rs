@@ -7,10 +7,11 @@
 //! and show [`SphereLab::image`]; nothing here knows about windows or widgets.
 
 mod course;
+pub mod identity;
 
 pub use course::{
     Clock, CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, QuestionState, Recorder,
-    SystemClock, progress,
+    SystemClock, WithHistory, progress,
 };
 
 use crate::render::{Film, RenderSettings, Renderer, Scene};

@@ -6,6 +6,7 @@
 
 mod course;
 mod parse;
+mod report;
 mod timing;
 
 use clap::error::{ContextKind, ContextValue, ErrorKind};
@@ -34,6 +35,34 @@ use std::time::Instant;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+
+    #[command(flatten)]
+    pub launch: LaunchArgs,
+}
+
+/// How the lab window starts (without a subcommand).
+#[derive(Debug, Args)]
+pub struct LaunchArgs {
+    /// Who is working: skips the "who is working?" question.
+    #[arg(long, value_name = "ID")]
+    pub student: Option<String>,
+
+    /// The participation log to write (default: the platform's data
+    /// directory, a file named after the student).
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+
+    /// Read the course from this folder instead of the built-in one.
+    #[arg(long, value_name = "DIR")]
+    pub lessons: Option<PathBuf>,
+
+    /// Open this lesson (by id) first.
+    #[arg(long, value_name = "ID")]
+    pub lesson: Option<String>,
+
+    /// Open this step of --lesson (from 0).
+    #[arg(long, value_name = "N", requires = "lesson")]
+    pub step: Option<usize>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -72,6 +101,129 @@ pub enum Command {
 
     /// List the course's lessons and their steps (--json for scripts).
     Lessons(course::LessonsArgs),
+
+    /// Copy a student's participation log for handing in.
+    Export(ExportArgs),
+
+    /// Merge students' logs: verify grading, per-question results, gradebook
+    /// CSV, charts.
+    Report(report::ReportArgs),
+
+    /// Write a student copy of a course without its answers, and the answer
+    /// key apart.
+    Exam(report::ExamArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Where to write the copy.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+
+    /// Whose log (default: the last student who worked on this computer).
+    #[arg(long, value_name = "ID")]
+    pub student: Option<String>,
+
+    /// The log to copy instead of the student's default one.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+
+    /// Overwrite --out if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `shadelab export`.
+pub fn export(args: &ExportArgs) -> Result<String, CliError> {
+    let src = match (&args.log, &args.student) {
+        (Some(log), _) => log.clone(),
+        (None, student) => {
+            let student = match student {
+                Some(s) => s.clone(),
+                None => shadelab::app::identity::last_student().ok_or_else(|| {
+                    CliError::Usage("--student: expected the student whose log to copy (no one has used this computer's lab yet)".into())
+                })?,
+            };
+            shadelab::app::identity::valid_student_id(&student)
+                .map_err(|e| CliError::Usage(format!("--student: {e}")))?;
+            shadelab::log::default_log_path(&student).ok_or_else(|| {
+                CliError::Io("--log: this system has no data directory; give the log's path".into())
+            })?
+        }
+    };
+    if !src.is_file() {
+        return Err(CliError::Io(format!(
+            "--log: no log at '{}' (give the log with --log FILE or the student with --student ID)",
+            src.display()
+        )));
+    }
+    if args.out.exists() && !args.force {
+        return Err(CliError::Usage(format!(
+            "--out: '{}' exists; add --force to replace it",
+            args.out.display()
+        )));
+    }
+    let report = shadelab::log::export(&src, &args.out, args.force)
+        .map_err(|e| CliError::Io(format!("--out: {e}")))?;
+    Ok(format!(
+        "wrote {} ({} events, {} bytes{})",
+        args.out.display(),
+        report.events,
+        report.bytes,
+        if report.bad_lines > 0 {
+            format!(", {} unreadable lines copied as they are", report.bad_lines)
+        } else {
+            String::new()
+        }
+    ))
+}
+
+/// Opens the lab window on the course.
+fn launch(args: &LaunchArgs) -> Result<(), CliError> {
+    let course = course::course(args.lessons.as_ref())?;
+    if let Some(id) = &args.lesson
+        && course.lesson(id).is_none()
+    {
+        return Err(CliError::Usage(format!(
+            "--lesson: no lesson '{id}' in the course"
+        )));
+    }
+    if let Some(s) = &args.student {
+        shadelab::app::identity::valid_student_id(s)
+            .map_err(|e| CliError::Usage(format!("--student: {e}")))?;
+    }
+    let log = args.log.clone();
+    let recorder: shadelab::gui::RecorderFactory = Box::new(move |student: &str| {
+        let path = match &log {
+            Some(p) => p.clone(),
+            None => shadelab::log::default_log_path(student)
+                .ok_or("this system has no data directory; start the lab with --log FILE")?,
+        };
+        if let Some(dir) = path.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
+        let (writer, recovery) =
+            shadelab::log::open_log(&path, student).map_err(|e| e.to_string())?;
+        for notice in recovery.notices() {
+            let _ = writeln!(std::io::stderr(), "note: {notice}");
+        }
+        // The earlier sessions' events: the lab resumes where they stopped.
+        let history = shadelab::log::read_log(&path)
+            .map(|(events, _)| events.into_iter().map(|(_, e)| e).collect())
+            .unwrap_or_default();
+        Ok(Box::new(shadelab::app::WithHistory {
+            inner: writer,
+            history,
+        }) as Box<dyn shadelab::app::Recorder + Send>)
+    });
+    shadelab::gui::run_course(shadelab::gui::LaunchOptions {
+        student: args.student.clone(),
+        course,
+        lesson: args.lesson.clone(),
+        step: args.step,
+        recorder,
+    })
+    .map_err(|e| CliError::Io(format!("cannot open the lab window: {e}")))
 }
 
 #[derive(Debug, Args)]
@@ -907,9 +1059,30 @@ pub fn main() -> ExitCode {
         }
     };
     match cli.command {
-        None => match shadelab::gui::run() {
+        None => match launch(&cli.launch) {
             Ok(()) => ExitCode::SUCCESS,
-            Err(e) => fail(&format!("cannot open the lab window: {e}"), 1),
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Report(args)) => match report::report(&args) {
+            Ok(text) => {
+                say(&text);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Exam(args)) => match report::exam(&args) {
+            Ok(line) => {
+                say(&line);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Export(args)) => match export(&args) {
+            Ok(line) => {
+                say(&line);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
         },
         Some(Command::Insolation(args)) => match insolation(&args) {
             Ok(line) => {

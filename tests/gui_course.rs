@@ -1,0 +1,510 @@
+//! The course window, driven by keyboard, pointer and AccessKit the way a
+//! student drives it. The log is a `Vec<Event>` shared with the test, so
+//! every check can read exactly what the lab recorded; pictures are checked
+//! against renders made here, independently, with `lesson::render_figure`.
+
+use egui::Key;
+use egui::accesskit::Role;
+use egui::{Vec2, vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use shadelab::app::Recorder;
+use shadelab::gui::{CourseView, LaunchOptions, NUMBER_FIELD_LABEL, STUDENT_FIELD_LABEL};
+use shadelab::lesson::{self, Assets, Course, Figure, Step};
+use shadelab::log::{AnswerValue, Event, EventKind, Grade};
+use shadelab::{RenderSettings, Renderer, Scene};
+use std::sync::{Arc, Mutex};
+
+/// The window's size in points, as the app opens it.
+const WINDOW: Vec2 = vec2(1000.0, 700.0);
+
+/// A small lesson with one step of each kind the tests drive.
+const LESSON: &str = r#"(
+    format_version: 1, id: "tiny", title: "Tiny lesson", summary: "For the window's tests.",
+    steps: [
+        Text(title: "Start", paragraphs: ["The *normal* N points away from the surface."]),
+        Scene(
+            title: "Ambient",
+            caption: "Move ka.",
+            scene: (material: (ka: 0.1, kd: 0.7, ks: 0.2)),
+            params: [
+                (param: Ka, min: 0.0, max: 1.0, step: 0.05),
+                (param: Kd, min: 0.0, max: 1.0, step: 0.05),
+            ],
+        ),
+        Question(id: "pick", prompt: "Which is right?", answer: Choices(
+            choices: [
+                (text: "one", explanation: "Wrong: one is not it."),
+                (text: "two", explanation: "Right: two it is."),
+                (text: "three", explanation: "Wrong: three is too many."),
+            ],
+            key: ['B'])),
+        Question(id: "several", prompt: "Which are even?", answer: Choices(
+            choices: [
+                (text: "2", explanation: "Right: 2 = 2·1."),
+                (text: "3", explanation: "Wrong: 3 is odd."),
+                (text: "4", explanation: "Right: 4 = 2·2."),
+            ],
+            key: ['A', 'C'], multiple: true)),
+        Question(id: "half", prompt: "What is cos 60°?", answer: Numeric(
+            value: 0.5, tolerance: Absolute(0.01), explanation: "cos 60° = 1/2.")),
+    ],
+)"#;
+
+const SCENE_STEP: usize = 1;
+const PICK_STEP: usize = 2;
+const SEVERAL_STEP: usize = 3;
+const NUMBER_STEP: usize = 4;
+
+/// The log as the test sees it: the lab's `Vec<Event>` recorder behind a
+/// lock the test keeps a handle to.
+#[derive(Clone, Default)]
+struct SharedLog(Arc<Mutex<Vec<Event>>>);
+
+impl Recorder for SharedLog {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        self.0.lock().expect("log lock").record(event)
+    }
+}
+
+impl SharedLog {
+    fn events(&self) -> Vec<Event> {
+        self.0.lock().expect("log lock").clone()
+    }
+
+    fn answers(&self) -> Vec<Event> {
+        self.events()
+            .into_iter()
+            .filter(|e| e.event == EventKind::Answer)
+            .collect()
+    }
+}
+
+fn tiny_course() -> Course {
+    lesson::load_course(vec![("tiny.ron".into(), LESSON.into())], Assets::Embedded)
+        .expect("the test lesson is valid")
+}
+
+/// Launch options whose recorder is `log`, for `student` (None: ask).
+fn options(
+    course: Course,
+    student: Option<&str>,
+    step: Option<usize>,
+    log: &SharedLog,
+) -> LaunchOptions {
+    let log = log.clone();
+    LaunchOptions {
+        student: student.map(str::to_string),
+        course,
+        lesson: None,
+        step,
+        recorder: Box::new(move |_id: &str| Ok(Box::new(log) as Box<dyn Recorder + Send>)),
+    }
+}
+
+fn harness(view: CourseView) -> Harness<'static, CourseView> {
+    Harness::builder()
+        .with_size(WINDOW)
+        .build_ui_state(|ui, view: &mut CourseView| view.show(ui), view)
+}
+
+/// The tiny course opened for "ada" at `step`, and its log.
+fn started_at(step: usize) -> (Harness<'static, CourseView>, SharedLog) {
+    let log = SharedLog::default();
+    let view = CourseView::new(options(tiny_course(), Some("ada"), Some(step), &log), None);
+    let mut h = harness(view);
+    h.run();
+    assert_eq!(h.state().lab().expect("started").position(), (0, step));
+    (h, log)
+}
+
+fn position(h: &Harness<'_, CourseView>) -> (usize, usize) {
+    h.state().lab().expect("started").position()
+}
+
+fn selection(h: &Harness<'_, CourseView>) -> Vec<usize> {
+    let lab = h.state().lab().expect("started");
+    lab.current_question()
+        .expect("a question step")
+        .selection
+        .clone()
+}
+
+fn press(h: &mut Harness<'_, CourseView>, key: Key) {
+    h.key_press(key);
+    h.run();
+}
+
+/// Asserts that the view shows, and has uploaded, exactly the sRGB pixels of
+/// `figure` rendered at the size on screen.
+#[track_caller]
+fn assert_shows(h: &Harness<'_, CourseView>, slot: Option<char>, figure: &Figure) {
+    let shown = h.state().shown_image(slot).expect("a picture is shown");
+    assert_eq!(
+        shown.figure, figure,
+        "the picture is of the expected figure"
+    );
+    let film = lesson::render_figure(
+        figure,
+        &RenderSettings::new(shown.width, shown.height),
+        &mut Renderer::new(),
+    )
+    .expect("renders");
+    let expected = film.to_srgb8_rgba();
+    let differing = shown
+        .rgba
+        .chunks_exact(4)
+        .zip(expected.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differing, 0, "pixels differing from the expected render");
+}
+
+#[test]
+fn the_identity_screen_is_prefilled_and_start_opens_the_course() {
+    let log = SharedLog::default();
+    let asked = Arc::new(Mutex::new(Vec::<String>::new()));
+    let mut opts = options(tiny_course(), None, None, &log);
+    let seen = Arc::clone(&asked);
+    let inner = log.clone();
+    opts.recorder = Box::new(move |id: &str| {
+        seen.lock().expect("lock").push(id.to_string());
+        Ok(Box::new(inner) as Box<dyn Recorder + Send>)
+    });
+    let mut h = harness(CourseView::new(opts, Some("last.one".into())));
+    h.run();
+
+    h.get_by_label("Who is working?");
+    let field = h.get_by_role_and_label(Role::TextInput, STUDENT_FIELD_LABEL);
+    assert_eq!(field.value().as_deref(), Some("last.one"), "prefilled");
+    assert!(h.state().lab().is_none(), "nothing starts before Start");
+    assert!(log.events().is_empty(), "and nothing is logged");
+
+    h.get_by_role_and_label(Role::Button, "Start").click();
+    h.run();
+    let lab = h.state().lab().expect("Start opens the course");
+    assert_eq!(lab.student(), "last.one");
+    assert_eq!(lab.position(), (0, 0));
+    assert_eq!(
+        *asked.lock().expect("lock"),
+        ["last.one"],
+        "the recorder is made once, for the student"
+    );
+    let kinds: Vec<EventKind> = log.events().iter().map(|e| e.event).collect();
+    assert_eq!(
+        kinds,
+        [
+            EventKind::SessionStart,
+            EventKind::LessonOpen,
+            EventKind::StepView
+        ]
+    );
+    assert!(log.events().iter().all(|e| e.student == "last.one"));
+    h.get_by_label_contains("Student: last.one");
+    h.get_by_label("Log: saved");
+}
+
+#[test]
+fn the_next_student_types_their_own_id_and_enter_starts() {
+    let log = SharedLog::default();
+    let mut h = harness(CourseView::new(
+        options(tiny_course(), None, None, &log),
+        Some("previous".into()),
+    ));
+    h.run();
+    let field = h.get_by_role_and_label(Role::TextInput, STUDENT_FIELD_LABEL);
+    assert!(
+        field.is_focused(),
+        "the field has focus, so typing replaces nothing by accident"
+    );
+    field.set_text_value_accesskit("  grace@uni.example ");
+    h.run();
+    press(&mut h, Key::Enter);
+    let lab = h.state().lab().expect("Enter starts");
+    assert_eq!(lab.student(), "grace@uni.example", "trimmed");
+    assert!(
+        log.events()
+            .iter()
+            .all(|e| e.student == "grace@uni.example")
+    );
+}
+
+#[test]
+fn an_invalid_id_or_a_failing_log_is_shown_on_the_identity_screen() {
+    let log = SharedLog::default();
+    let mut h = harness(CourseView::new(
+        options(tiny_course(), None, None, &log),
+        None,
+    ));
+    h.run();
+    h.get_by_role_and_label(Role::TextInput, STUDENT_FIELD_LABEL)
+        .set_text_value_accesskit("ann lee");
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Start").click();
+    h.run();
+    assert!(h.state().lab().is_none());
+    assert!(
+        h.state()
+            .identity_error()
+            .expect("a message")
+            .contains("not a space")
+    );
+    h.get_by_label_contains("not a space");
+
+    let mut opts = options(tiny_course(), Some("ann"), None, &log);
+    opts.recorder = Box::new(|_id: &str| Err("disk full".to_string()));
+    let mut h = harness(CourseView::new(opts, None));
+    h.run();
+    assert!(h.state().lab().is_none(), "no session without a log");
+    let shown = h.state().identity_error().expect("a message");
+    assert!(shown.contains("disk full"), "{shown}");
+    h.get_by_label_contains("disk full");
+    assert!(log.events().is_empty());
+}
+
+#[test]
+fn arrow_keys_and_buttons_step_through_the_lesson() {
+    let (mut h, log) = started_at(0);
+    press(&mut h, Key::ArrowLeft);
+    assert_eq!(position(&h), (0, 0), "no step before the first");
+    press(&mut h, Key::ArrowRight);
+    assert_eq!(position(&h), (0, 1));
+    press(&mut h, Key::ArrowRight);
+    assert_eq!(position(&h), (0, 2));
+    press(&mut h, Key::ArrowLeft);
+    assert_eq!(position(&h), (0, 1));
+    h.get_by_role_and_label(Role::Button, "Next →").click();
+    h.run();
+    assert_eq!(position(&h), (0, 2));
+    h.get_by_role_and_label(Role::Button, "← Previous").click();
+    h.run();
+    assert_eq!(position(&h), (0, 1));
+    let steps: Vec<usize> = log
+        .events()
+        .iter()
+        .filter(|e| e.event == EventKind::StepView)
+        .filter_map(|e| e.step)
+        .collect();
+    assert_eq!(steps, [0, 1, 2, 1, 2, 1], "every step shown is logged");
+}
+
+#[test]
+fn keys_pick_a_choice_and_enter_submits_it() {
+    let (mut h, log) = started_at(PICK_STEP);
+    press(&mut h, Key::C);
+    assert_eq!(selection(&h), [2], "C picks the third choice");
+    press(&mut h, Key::Num1);
+    assert_eq!(selection(&h), [0], "1 picks the first");
+    press(&mut h, Key::Num6);
+    assert_eq!(selection(&h), [0], "there is no sixth choice");
+    press(&mut h, Key::Num2);
+    assert_eq!(selection(&h), [1]);
+    assert!(log.answers().is_empty(), "picking submits nothing");
+
+    press(&mut h, Key::Enter);
+    let answers = log.answers();
+    assert_eq!(answers.len(), 1, "Enter submits once");
+    let a = &answers[0];
+    assert_eq!(a.question.as_deref(), Some("pick"));
+    assert_eq!(a.answer, Some(AnswerValue::Labels(vec!["B".into()])));
+    assert_eq!(a.correct, Grade::Value(true));
+    assert_eq!(a.student, "ada");
+    h.get_by_label("Right.");
+}
+
+#[test]
+fn the_feedback_explains_every_choice_and_allows_a_retry() {
+    let (mut h, log) = started_at(PICK_STEP);
+    press(&mut h, Key::A);
+    h.get_by_role_and_label(Role::Button, "Submit").click();
+    h.run();
+    assert_eq!(log.answers()[0].correct, Grade::Value(false));
+    h.get_by_label("Not right.");
+    for explanation in [
+        "Wrong: one is not it.",
+        "Right: two it is.",
+        "Wrong: three is too many.",
+    ] {
+        h.get_by_label_contains(explanation);
+    }
+    h.get_by_label_contains("You may try again");
+
+    // The retry is taken and logged as attempt 2.
+    press(&mut h, Key::B);
+    press(&mut h, Key::Enter);
+    let answers = log.answers();
+    assert_eq!(answers.len(), 2);
+    assert_eq!(answers[1].attempt, Some(2));
+    assert_eq!(answers[1].correct, Grade::Value(true));
+    h.get_by_label("Right.");
+    h.get_by_label_contains("Attempt 2");
+}
+
+#[test]
+fn a_multiple_choice_question_toggles_with_keys_and_checkboxes() {
+    let (mut h, log) = started_at(SEVERAL_STEP);
+    press(&mut h, Key::A);
+    press(&mut h, Key::B);
+    press(&mut h, Key::B);
+    assert_eq!(selection(&h), [0], "B toggled on and off");
+    h.get_by_role_and_label(Role::CheckBox, "C.  4").click();
+    h.run();
+    assert_eq!(selection(&h), [0, 2]);
+    press(&mut h, Key::Enter);
+    let a = &log.answers()[0];
+    assert_eq!(
+        a.answer,
+        Some(AnswerValue::Labels(vec!["A".into(), "C".into()]))
+    );
+    assert_eq!(a.correct, Grade::Value(true));
+}
+
+#[test]
+fn a_number_is_typed_and_enter_in_the_field_submits_it() {
+    let (mut h, log) = started_at(NUMBER_STEP);
+    let field = h.get_by_role_and_label(Role::TextInput, NUMBER_FIELD_LABEL);
+    field.focus();
+    h.run();
+    // While the field has focus, letters and digits are text, not picks.
+    h.get_by_role_and_label(Role::TextInput, NUMBER_FIELD_LABEL)
+        .type_text("0,5");
+    h.run();
+    assert!(log.answers().is_empty(), "typing submits nothing");
+    press(&mut h, Key::Enter);
+    let a = &log.answers()[0];
+    assert_eq!(a.answer, Some(AnswerValue::Number(0.5)));
+    assert_eq!(a.correct, Grade::Value(true));
+    h.get_by_label_contains("cos 60° = 1/2.");
+}
+
+#[test]
+fn a_slider_changes_the_scene_and_the_picture_is_rendered_again() {
+    let (mut h, _log) = started_at(SCENE_STEP);
+    let lesson_scene = match &h.state().lab().expect("started").current_step() {
+        Step::Scene { scene, .. } => scene.clone(),
+        other => panic!("expected the scene step, got {}", other.kind()),
+    };
+    assert_shows(&h, None, &Figure::Scene(lesson_scene.clone()));
+    let renders = h.state().renders();
+    h.run();
+    assert_eq!(
+        h.state().renders(),
+        renders,
+        "nothing changed, nothing rendered"
+    );
+
+    h.get_by_role_and_label(Role::Slider, "ka")
+        .set_value_accesskit(0.4);
+    h.run();
+    let scene: Scene = h
+        .state()
+        .lab()
+        .expect("started")
+        .current_scene()
+        .expect("a scene step")
+        .clone();
+    assert_eq!(scene.material.ka, 0.4, "the slider set ka");
+    let expected = Scene {
+        material: shadelab::Material {
+            ka: 0.4,
+            ..lesson_scene.material
+        },
+        ..lesson_scene.clone()
+    };
+    assert_eq!(scene, expected, "and only ka");
+    assert!(
+        h.state().renders() > renders,
+        "the picture was rendered again"
+    );
+    assert_shows(&h, None, &Figure::Scene(scene));
+
+    h.get_by_role_and_label(Role::Button, "Reset to the lesson's values")
+        .click();
+    h.run();
+    let lab = h.state().lab().expect("started");
+    assert_eq!(lab.current_scene(), Some(&lesson_scene));
+    assert_shows(&h, None, &Figure::Scene(lesson_scene));
+}
+
+#[test]
+fn answered_lessons_are_marked_and_the_progress_bar_counts_them() {
+    let (mut h, _log) = started_at(PICK_STEP);
+    h.get_by_label_contains("0 of 3 questions answered");
+    for (step, keys) in [
+        (PICK_STEP, vec![Key::B]),
+        (SEVERAL_STEP, vec![Key::A, Key::C]),
+    ] {
+        assert_eq!(position(&h), (0, step));
+        for k in keys {
+            press(&mut h, k);
+        }
+        press(&mut h, Key::Enter);
+        press(&mut h, Key::ArrowRight);
+    }
+    h.get_by_label_contains("2 of 3 questions answered");
+    assert!(
+        h.query_by_label_contains("● 1. Tiny lesson").is_none(),
+        "not yet complete"
+    );
+    h.get_by_role_and_label(Role::TextInput, NUMBER_FIELD_LABEL)
+        .focus();
+    h.run();
+    h.get_by_role_and_label(Role::TextInput, NUMBER_FIELD_LABEL)
+        .type_text("0.7");
+    h.run();
+    press(&mut h, Key::Enter);
+    h.get_by_label_contains("3 of 3 questions answered");
+    h.get_by_label_contains("● 1. Tiny lesson");
+}
+
+/// Every step of every lesson of the built-in course is drawn: no figure
+/// fails to render, and every step with a figure shows it. Missing glyphs
+/// are allowed here (only here): the lessons write ᵀ, ᵢ and ⁿ, which none
+/// of egui's bundled fonts has; the real window draws them through eframe's
+/// system-font fallback. The window's own text is checked strictly by the
+/// tests above.
+#[test]
+fn every_step_of_the_built_in_course_is_drawn() {
+    let course = lesson::load_embedded().expect("the built-in course is valid");
+    let lessons: Vec<(String, usize)> = course
+        .lessons
+        .iter()
+        .map(|l| (l.id.clone(), l.steps.len()))
+        .collect();
+    for (id, steps) in lessons {
+        let log = SharedLog::default();
+        let mut opts = options(course.clone(), Some("check"), None, &log);
+        opts.lesson = Some(id.clone());
+        let mut h = Harness::builder()
+            .with_size(vec2(900.0, 650.0))
+            .allow_missing_glyphs()
+            .build_ui_state(
+                |ui, view: &mut CourseView| view.show(ui),
+                CourseView::new(opts, None),
+            );
+        h.run();
+        for step in 0..steps {
+            let lab = h.state().lab().expect("started");
+            assert_eq!(lab.position().1, step, "{id}");
+            assert_eq!(lab.current_lesson().id, id);
+            let wants_picture = match lab.current_step() {
+                Step::Scene { .. } | Step::Diagram { .. } => true,
+                Step::Question(_) => lab
+                    .current_question()
+                    .is_some_and(|q| q.instance.figure.is_some()),
+                _ => false,
+            };
+            assert!(
+                h.query_by_label_contains("could not be drawn").is_none(),
+                "{id} step {step}: a figure failed"
+            );
+            if wants_picture {
+                assert!(
+                    h.state().shown_image(None).is_some(),
+                    "{id} step {step}: no picture"
+                );
+            }
+            press(&mut h, Key::ArrowRight);
+        }
+    }
+}
