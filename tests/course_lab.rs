@@ -125,3 +125,103 @@ fn scripted_actions_write_exactly_these_lines() {
     assert_eq!(p.score, 1.0);
     assert_eq!(p.last_step, Some(2));
 }
+
+/// The lab reopens a lesson where the log says this student left it (and
+/// ignores another student's events in the same file).
+#[test]
+fn a_lesson_resumes_at_the_last_step_viewed() {
+    use shadelab::app::WithHistory;
+    use shadelab::log::EventKind;
+    let course = lesson::load_course(vec![("tiny.ron".into(), LESSON.into())], Assets::Embedded)
+        .expect("the lesson is valid");
+    let view = |student: &str, step: usize| {
+        let mut e = Event::new(
+            EventKind::StepView,
+            shadelab::log::rfc3339(0, 0),
+            student,
+            "old",
+        );
+        e.lesson = Some("tiny".into());
+        e.step = Some(step);
+        e
+    };
+    let history = vec![view("ada", 1), view("ada", 2), view("bob", 0)];
+    let clock = FakeClock {
+        secs: Cell::new(0),
+        millis: Cell::new(0),
+    };
+    let recorder = WithHistory {
+        inner: Vec::<Event>::new(),
+        history: history.clone(),
+    };
+    let (mut lab, _) = CourseLab::new(course.clone(), "ada", "s-2", recorder, clock);
+    let _ = lab.apply(LabAction::OpenLesson(0));
+    assert_eq!(lab.position(), (0, 2));
+    let clock = FakeClock {
+        secs: Cell::new(0),
+        millis: Cell::new(0),
+    };
+    let recorder = WithHistory {
+        inner: Vec::<Event>::new(),
+        history,
+    };
+    let (mut bob, _) = CourseLab::new(course, "bob", "s-3", recorder, clock);
+    let _ = bob.apply(LabAction::OpenLesson(0));
+    assert_eq!(bob.position(), (0, 0));
+}
+
+/// Exam mode end to end: the instructor's course becomes a student copy
+/// without answers plus a key; the lab on the copy records answers with mode
+/// "exam" and no grade; the report grades them with the key.
+#[test]
+fn an_exam_copy_is_answered_ungraded_and_graded_by_the_key() {
+    use shadelab::log::{Grade, Mode, exam, report};
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let course_dir = dir.path().join("course");
+    std::fs::create_dir_all(&course_dir).expect("mkdir");
+    std::fs::write(course_dir.join("01_tiny.ron"), LESSON).expect("written");
+    let (copy, key_path) = (dir.path().join("copy"), dir.path().join("key.ron"));
+    exam::write_bundle(&course_dir, &copy, &key_path, false).expect("bundled");
+    let copied = std::fs::read_to_string(copy.join("01_tiny.ron")).expect("the copy");
+    assert!(
+        !copied.contains("Yes.") && !copied.contains("'B'"),
+        "no answers in the copy:\n{copied}"
+    );
+    let course = lesson::load_dir(&copy).expect("the lab reads the copy");
+    assert!(course.exam);
+    let clock = FakeClock {
+        secs: Cell::new(0),
+        millis: Cell::new(0),
+    };
+    let (mut lab, _) = CourseLab::new(course, "ada", "s-9", Vec::<Event>::new(), clock);
+    for a in [
+        LabAction::OpenLesson(0),
+        LabAction::NextStep,
+        LabAction::Choose(1),
+        LabAction::Submit,
+    ] {
+        let _ = lab.apply(a);
+    }
+    let answer = lab
+        .recorder()
+        .iter()
+        .find(|e| e.mode.is_some())
+        .expect("an answer")
+        .clone();
+    assert_eq!(answer.mode, Some(Mode::Exam));
+    assert_eq!((answer.correct, answer.credit), (Grade::Null, Grade::Null));
+    let log: String = lab.recorder().iter().map(|e| e.to_line() + "\n").collect();
+    let key = exam::ExamKey::parse(&std::fs::read_to_string(&key_path).expect("key"), "key.ron")
+        .expect("the key reads");
+    let r = report::build(&[("ada.jsonl".into(), log)], &[], Some(&key), None);
+    let text = r.text();
+    assert!(text.contains("1 exam answers graded"), "{text}");
+    assert!(
+        r.csv()
+            .lines()
+            .nth(1)
+            .is_some_and(|l| l.starts_with("ada,1")),
+        "{}",
+        r.csv()
+    );
+}

@@ -31,7 +31,17 @@ pub struct Course {
     pub lessons: Vec<Lesson>,
     pub files: Vec<String>,
     pub assets: Assets,
+    /// Each lesson's [`super::lesson_hash`], taken as written (before asset
+    /// names are resolved to this machine's paths), so it is the same
+    /// wherever the course lies.
+    pub hashes: Vec<String>,
+    /// An exam bundle (its folder holds [`EXAM_MARKER`]): the lessons carry
+    /// no answers, and the lab records answers ungraded, for the answer key.
+    pub exam: bool,
 }
+
+/// The note `shadelab exam` leaves in a student's copy of a course.
+pub const EXAM_MARKER: &str = "EXAM.txt";
 
 impl Course {
     /// The lesson with this id.
@@ -74,6 +84,15 @@ pub fn load_dir(dir: &Path) -> Result<Course, Vec<LessonError>> {
         return Err(err(
             "expected lesson files (*.ron) in the folder; found none".into(),
         ));
+    }
+    if dir.join(EXAM_MARKER).is_file() {
+        let mut sources = Vec::new();
+        for p in &paths {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| err(format!("cannot read {}: {e}", p.display())))?;
+            sources.push((p.display().to_string(), text));
+        }
+        return load_course_as(sources, assets_for(dir), true);
     }
     load_files(&paths)
 }
@@ -148,13 +167,30 @@ pub fn load_course(
     sources: Vec<(String, String)>,
     assets: Assets,
 ) -> Result<Course, Vec<LessonError>> {
+    load_course_as(sources, assets, false)
+}
+
+/// [`load_course`], for an exam bundle when `exam`: questions without keys
+/// or explanations are expected there.
+pub fn load_course_as(
+    sources: Vec<(String, String)>,
+    assets: Assets,
+    exam: bool,
+) -> Result<Course, Vec<LessonError>> {
     let mut lessons = Vec::new();
     let mut files = Vec::new();
+    let mut hashes = Vec::new();
     let mut errors = Vec::new();
     for (file, text) in sources {
         match parse(&text, &file) {
             Ok(mut lesson) => {
-                errors.extend(check_lesson(&lesson, &file, &assets));
+                let found = check_lesson(&lesson, &file, &assets);
+                errors.extend(
+                    found
+                        .into_iter()
+                        .filter(|e| !(exam && is_answer_problem(&e.message))),
+                );
+                hashes.push(super::lesson_hash(&lesson));
                 if let Assets::Dir(dir) = &assets {
                     locate_assets(&mut lesson, dir);
                 }
@@ -182,10 +218,20 @@ pub fn load_course(
             lessons,
             files,
             assets,
+            hashes,
+            exam,
         })
     } else {
         Err(errors)
     }
+}
+
+/// The checks an exam copy fails by design: it has no keys, no
+/// explanations, no numeric answers.
+fn is_answer_problem(message: &str) -> bool {
+    message.contains("key: expected the label")
+        || message.contains("expected an explanation")
+        || message.contains("explanation: expected one")
 }
 
 /// Every scene of a lesson, mutably.

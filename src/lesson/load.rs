@@ -273,9 +273,14 @@ fn normalise(lesson: &mut Lesson) {
     fn scene(s: &mut Scene) {
         for l in &mut s.lights {
             match l {
-                Light::Directional { direction, .. } | Light::Spot { direction, .. } => {
+                // Already unit (as in a file the lab wrote back) stays
+                // bit for bit, so reading a copy does not change its hash.
+                Light::Directional { direction, .. } | Light::Spot { direction, .. }
+                    if (direction.length() - 1.0).abs() > 1e-6 =>
+                {
                     *direction = direction.try_normalize().unwrap_or(*direction);
                 }
+                Light::Directional { .. } | Light::Spot { .. } => {}
                 Light::Point { .. } => {}
             }
         }

@@ -19,10 +19,10 @@
 //!     lessons: {
 //!         // lesson id → the lesson version it grades, and its questions
 //!         "diffuse": (
-//!             // lesson_hash of the lesson (answers left out, so the
-//!             // student's copy hashes the same); answers whose logged
-//!             // lesson_hash differs are not graded with this key
-//!             lesson_hash: "be437f69…",
+//!             // lesson_hash of the students' copy as the lab reads it
+//!             // (what its answers log); answers whose logged lesson_hash
+//!             // differs are not graded with this key
+//!             lesson_hash: "90810b4a…",
 //!             questions: {
 //!                 // question id → its answer
 //!                 "cube_fraction": (answer: Numeric(value: 0.5, tolerance: Absolute(0.01))),
@@ -64,7 +64,7 @@ pub const KEY_FORMAT_VERSION: u32 = 1;
 
 /// The note an exam bundle carries in its folder (not a `*.ron`, so the
 /// lesson loader does not read it).
-pub const EXAM_MARKER: &str = "EXAM.txt";
+pub use crate::lesson::EXAM_MARKER;
 
 /// An answer key: lesson id → the lesson version and its questions' answers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -171,8 +171,8 @@ fn ron_config() -> ron::ser::PrettyConfig {
 }
 
 impl ExamKey {
-    /// The key of `lessons` (each as written, before its asset names are
-    /// located, so the hash is the one a lab logs).
+    /// The key of `lessons`, each under its own [`lesson_hash`] (for an
+    /// exam bundle, [`make_bundle`] puts the hash of the students' copy).
     #[must_use]
     pub fn of(lessons: &[Lesson]) -> Self {
         let mut out = BTreeMap::new();
@@ -244,7 +244,10 @@ impl ExamKey {
         }
         for (lid, l) in &key.lessons {
             for (qid, q) in &l.questions {
-                if let KeyAnswer::Choices { key: k, choices, .. } = &q.answer {
+                if let KeyAnswer::Choices {
+                    key: k, choices, ..
+                } = &q.answer
+                {
                     let bad = k
                         .iter()
                         .find(|c| !LABELS[..(*choices).min(LABELS.len())].contains(c));
@@ -265,7 +268,9 @@ impl ExamKey {
     /// The key as RON.
     #[must_use]
     pub fn to_ron(&self) -> String {
-        ron::ser::to_string_pretty(self, ron_config()).unwrap_or_default()
+        // One line per question.
+        let config = ron_config().depth_limit(4).compact_arrays(true);
+        ron::ser::to_string_pretty(self, config).unwrap_or_default()
     }
 
     /// The question `question` of lesson `lesson` at version `hash`, as a
@@ -323,7 +328,10 @@ pub struct Bundle {
 /// The bundle of `lessons`, each given with its file name and as written
 /// (asset names not yet located). Refuses parameterised questions unless
 /// `allow_generated`.
-pub fn make_bundle(lessons: &[(String, Lesson)], allow_generated: bool) -> Result<Bundle, ExamError> {
+pub fn make_bundle(
+    lessons: &[(String, Lesson)],
+    allow_generated: bool,
+) -> Result<Bundle, ExamError> {
     let mut generated = Vec::new();
     for (_, l) in lessons {
         for q in l.steps.iter().filter_map(Step::question) {
@@ -336,6 +344,7 @@ pub fn make_bundle(lessons: &[(String, Lesson)], allow_generated: bool) -> Resul
         return Err(ExamError::Generated(generated));
     }
     let mut files = Vec::new();
+    let mut copies = Vec::new();
     for (name, l) in lessons {
         let text = ron::ser::to_string_pretty(&without_answers(l), ron_config()).map_err(|e| {
             ExamError::Io {
@@ -343,21 +352,33 @@ pub fn make_bundle(lessons: &[(String, Lesson)], allow_generated: bool) -> Resul
                 message: format!("cannot write the lesson as RON: {e}"),
             }
         })?;
-        // The copy must read back as the same lesson version, or no answer
-        // from it could be graded.
+        // The key names the version the lab will log: the copy as read back
+        // (reading renormalises light directions, which may move their last
+        // digit, so the instructor's lesson can hash differently).
         let back = lesson::parse(&text, name).map_err(|e| ExamError::Course(vec![e]))?;
-        if lesson_hash(&back) != lesson_hash(l) {
+        if without_answers(&back) != back || back.id != l.id {
             return Err(ExamError::Io {
                 path: name.clone(),
-                message: "the answer-free copy does not read back as the same lesson version (its lesson_hash differs)".into(),
+                message: "the answer-free copy does not read back without answers".into(),
             });
         }
+        copies.push((back, l.clone()));
         files.push((name.clone(), text));
     }
-    let plain: Vec<Lesson> = lessons.iter().map(|(_, l)| l.clone()).collect();
+    let mut key = ExamKey {
+        format_version: KEY_FORMAT_VERSION,
+        lessons: BTreeMap::new(),
+    };
+    for (copy, full) in &copies {
+        let mut one = ExamKey::of(std::slice::from_ref(full));
+        if let Some(mut kl) = one.lessons.remove(&full.id) {
+            kl.lesson_hash = lesson_hash(copy);
+            key.lessons.insert(full.id.clone(), kl);
+        }
+    }
     Ok(Bundle {
         files,
-        key: ExamKey::of(&plain),
+        key,
         generated,
     })
 }
@@ -460,7 +481,10 @@ fn inside(path: &Path, dir: &Path) -> bool {
         let mut existing = p.clone();
         let mut rest = Vec::new();
         while !existing.exists() {
-            match (existing.file_name().map(ToOwned::to_owned), existing.parent()) {
+            match (
+                existing.file_name().map(ToOwned::to_owned),
+                existing.parent(),
+            ) {
                 (Some(n), Some(parent)) => {
                     rest.push(n);
                     existing = parent.to_path_buf();

@@ -3,6 +3,8 @@
 mod event;
 mod store;
 mod writer;
+pub mod exam;
+pub mod report;
 
 pub use event::{
     AnswerValue, Event, EventKind, Grade, LOG_VERSION, Mode, ParamValue, now_rfc3339, rfc3339,

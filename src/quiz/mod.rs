@@ -362,7 +362,9 @@ pub fn grade(
                 Tolerance::Absolute(t) => t,
                 Tolerance::Relative(t) => t * value.abs(),
             };
-            let ok = (x - value).abs() <= limit;
+            // A hair of slack for decimal answers at the boundary: in f64
+            // |0.49 − 0.5| is 0.010000000000000009.
+            let ok = (x - value).abs() <= limit + 1e-9 * limit.max(value.abs());
             Grade {
                 correct: Some(ok),
                 credit: Some(if ok { 1.0 } else { 0.0 }),
