@@ -432,6 +432,16 @@ impl Session {
         let index = lesson
             .as_ref()
             .map(|id| course.lessons.iter().position(|l| &l.id == id));
+        // Progress from the log's earlier sessions, beside the caller's.
+        let mut progress = progress;
+        let earlier: Vec<_> = recorder
+            .history()
+            .into_iter()
+            .filter(|e| e.student == student)
+            .collect();
+        for (id, p) in crate::app::progress(&earlier) {
+            progress.entry(id).or_insert(p);
+        }
         let (lab, out) = CourseLab::new(
             course,
             student,
@@ -1265,7 +1275,9 @@ fn question_ui(
             });
         } else {
             for (i, (c, label)) in inst.choices.iter().zip(LABELS).enumerate() {
-                ui.horizontal(|ui| {
+                // Wrapped, so a long choice breaks into lines within the
+                // panel instead of widening it past the window.
+                ui.horizontal_wrapped(|ui| {
                     if pick(ui, i, format!("{label}.  {}", c.text)) {
                         actions.push(LabAction::Choose(i));
                     }
