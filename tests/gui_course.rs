@@ -508,3 +508,39 @@ fn every_step_of_the_built_in_course_is_drawn() {
         }
     }
 }
+
+/// Resetting asks first; confirmed, it is recorded as a `reset` event and
+/// the lesson's marks start afresh (the history stays in the log).
+#[test]
+fn reset_asks_for_confirmation_and_is_logged() {
+    let (mut h, log) = started_at(0);
+    h.get_by_role_and_label(Role::Button, "Reset this lesson…")
+        .click();
+    h.run();
+    h.get_by_label_contains("afresh?");
+    assert!(
+        !log.events()
+            .iter()
+            .any(|e| e.event == shadelab::log::EventKind::Reset),
+        "nothing is reset before the confirmation"
+    );
+    h.get_by_role_and_label(Role::Button, "Cancel").click();
+    h.run();
+    assert!(
+        !log.events()
+            .iter()
+            .any(|e| e.event == shadelab::log::EventKind::Reset)
+    );
+    h.get_by_role_and_label(Role::Button, "Reset this lesson…")
+        .click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Yes, reset").click();
+    h.run();
+    let resets: Vec<_> = log
+        .events()
+        .into_iter()
+        .filter(|e| e.event == shadelab::log::EventKind::Reset)
+        .collect();
+    assert_eq!(resets.len(), 1);
+    assert_eq!(resets[0].lesson.as_deref(), Some("tiny"));
+}

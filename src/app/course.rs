@@ -482,6 +482,12 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 self.questions
                     .retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 self.scenes.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
+                match &lesson {
+                    Some(id) => {
+                        self.resume.remove(id);
+                    }
+                    None => self.resume.clear(),
+                }
                 self.emit(e)
             }
             LabAction::Quit => {

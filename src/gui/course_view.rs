@@ -182,6 +182,9 @@ struct Session {
     quitting: bool,
     /// Feedback just arrived: scroll it into view once.
     fresh_feedback: bool,
+    /// A reset waiting for the student's confirmation: `Some(Some(id))` one
+    /// lesson, `Some(None)` all of them.
+    confirm_reset: Option<Option<String>>,
 }
 
 /// The pixels of one picture on screen.
@@ -465,6 +468,7 @@ impl Session {
             },
             note: None,
             quitting: false,
+            confirm_reset: None,
             fresh_feedback: false,
         };
         session.noted(out);
@@ -713,7 +717,7 @@ impl Session {
         ui.add_space(2.0);
     }
 
-    fn lessons_ui(&self, ui: &mut egui::Ui, actions: &mut Vec<LabAction>) {
+    fn lessons_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<LabAction>) {
         ui.add_space(6.0);
         ui.heading("Lessons");
         ui.add_space(4.0);
@@ -731,7 +735,62 @@ impl Session {
                         actions.push(LabAction::OpenLesson(i));
                     }
                 }
+                ui.add_space(10.0);
+                ui.separator();
+                self.reset_ui(ui, actions);
             });
+    }
+
+    /// "Start this lesson (or all) afresh", confirmed first. History stays
+    /// in the log; the reset is recorded there as an event.
+    fn reset_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<LabAction>) {
+        let current = self.lab.current_lesson().id.clone();
+        match self.confirm_reset.clone() {
+            None => {
+                if ui.button("Reset this lesson…").clicked() {
+                    self.confirm_reset = Some(Some(current));
+                }
+                if ui.button("Reset all lessons…").clicked() {
+                    self.confirm_reset = Some(None);
+                }
+            }
+            Some(which) => {
+                let what = match &which {
+                    Some(id) => format!("Start lesson '{id}' afresh?"),
+                    None => "Start every lesson afresh?".to_string(),
+                };
+                ui.label(RichText::new(what).strong());
+                ui.label(
+                    RichText::new(
+                        "Your earlier answers stay in the log; grading still counts them.",
+                    )
+                    .weak(),
+                );
+                ui.horizontal(|ui| {
+                    if ui.button("Yes, reset").clicked() {
+                        actions.push(LabAction::Reset {
+                            lesson: which.clone(),
+                            confirmed: true,
+                        });
+                        match &which {
+                            Some(id) => {
+                                self.answered.retain(|(l, _)| l != id);
+                                self.progress.remove(id);
+                            }
+                            None => {
+                                self.answered.clear();
+                                self.progress.clear();
+                            }
+                        }
+                        self.feedback.clear();
+                        self.confirm_reset = None;
+                    }
+                    if ui.button("Cancel").clicked() {
+                        self.confirm_reset = None;
+                    }
+                });
+            }
+        }
     }
 
     fn step_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<LabAction>) {
