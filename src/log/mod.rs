@@ -1,10 +1,10 @@
 //! The participation log: JSON Lines, one event per line (`docs/LOG.md`).
 
 mod event;
-mod store;
-mod writer;
 pub mod exam;
 pub mod report;
+mod store;
+mod writer;
 
 pub use event::{
     AnswerValue, Event, EventKind, Grade, LOG_VERSION, Mode, ParamValue, now_rfc3339, rfc3339,
