@@ -1011,3 +1011,26 @@ fn the_window_refuses_an_unknown_lesson_or_student_before_opening() {
     assert_eq!(s.code, Some(2));
     assert!(s.stderr.starts_with("error: --student: "), "{}", s.stderr);
 }
+
+#[test]
+fn an_exam_copy_passes_check_and_holds_no_answers() {
+    let dir = tempdir();
+    let course = dir.path().join("course");
+    std::fs::create_dir_all(&course).unwrap();
+    let lesson = concat!(env!("CARGO_MANIFEST_DIR"), "/lessons/03_specular.ron");
+    std::fs::copy(lesson, course.join("03_specular.ron")).unwrap();
+    let r = run_in(
+        dir.path(),
+        &["exam", "course", "--out", "copy", "--key", "key.ron"],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let check = run_in(dir.path(), &["check", "copy"]);
+    assert_eq!(check.code, Some(0), "{}", check.stdout);
+    let key = std::fs::read_to_string(dir.path().join("key.ron")).unwrap();
+    assert!(key.contains("brightest"), "{key}");
+    let copy = std::fs::read_to_string(dir.path().join("copy/03_specular.ron")).unwrap();
+    assert!(
+        copy.contains("key:[]") || copy.contains("key: []"),
+        "keys emptied"
+    );
+}

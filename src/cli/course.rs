@@ -52,11 +52,18 @@ pub fn course(dir: Option<&PathBuf>) -> Result<Course, CliError> {
 /// The lesson files `check` reads: the built-in course, or the files and
 /// folders given (a folder stands for its `*.ron` files), each with its
 /// course's assets.
-fn check_sources(paths: &[PathBuf]) -> Result<Vec<(String, String, Assets)>, String> {
+fn check_sources(paths: &[PathBuf]) -> Result<Vec<(String, String, Assets, bool)>, String> {
     if paths.is_empty() {
         return Ok(lesson::LESSON_FILES
             .iter()
-            .map(|&(n, t)| (format!("lessons/{n}"), t.to_string(), Assets::Embedded))
+            .map(|&(n, t)| {
+                (
+                    format!("lessons/{n}"),
+                    t.to_string(),
+                    Assets::Embedded,
+                    false,
+                )
+            })
             .collect());
     }
     let mut out = Vec::new();
@@ -83,7 +90,8 @@ fn check_sources(paths: &[PathBuf]) -> Result<Vec<(String, String, Assets)>, Str
             let text = std::fs::read_to_string(&f)
                 .map_err(|e| format!("{}: cannot read the file: {e}", f.display()))?;
             let dir = f.parent().unwrap_or(std::path::Path::new("."));
-            out.push((f.display().to_string(), text, lesson::assets_for(dir)));
+            let exam = dir.join(lesson::EXAM_MARKER).is_file();
+            out.push((f.display().to_string(), text, lesson::assets_for(dir), exam));
         }
     }
     Ok(out)
@@ -99,7 +107,7 @@ pub fn check(args: &CheckArgs) -> (String, bool) {
     let mut out = Vec::new();
     let (mut passed, mut failed) = (0, 0);
     let mut ids: Vec<(String, String)> = Vec::new();
-    for (file, text, assets) in sources {
+    for (file, text, assets, exam) in sources {
         let mut lesson = match lesson::parse(&text, &file) {
             Ok(l) => l,
             Err(e) => {
@@ -109,7 +117,7 @@ pub fn check(args: &CheckArgs) -> (String, bool) {
                 continue;
             }
         };
-        let mut errors = lesson::check_lesson(&lesson, &file, &assets);
+        let mut errors = lesson::check_lesson_as(&lesson, &file, &assets, exam);
         if let Some((_, other)) = ids.iter().find(|(id, _)| *id == lesson.id) {
             errors.push(LessonError {
                 file: file.clone(),

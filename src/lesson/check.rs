@@ -226,12 +226,28 @@ pub fn load_course_as(
     }
 }
 
+/// [`check_lesson`] for a lesson of an exam copy when `exam`: its missing
+/// keys, explanations and numeric answers are expected.
+#[must_use]
+pub fn check_lesson_as(
+    lesson: &Lesson,
+    file: &str,
+    assets: &Assets,
+    exam: bool,
+) -> Vec<LessonError> {
+    check_lesson(lesson, file, assets)
+        .into_iter()
+        .filter(|e| !(exam && is_answer_problem(&e.message)))
+        .collect()
+}
+
 /// The checks an exam copy fails by design: it has no keys, no
 /// explanations, no numeric answers.
 fn is_answer_problem(message: &str) -> bool {
     message.contains("key: expected the label")
         || message.contains("expected an explanation")
         || message.contains("explanation: expected one")
+        || message.contains("of the value 0 accepts only exactly 0")
 }
 
 /// Every scene of a lesson, mutably.

@@ -10,7 +10,7 @@ pub mod params;
 mod schema;
 
 pub use check::{
-    Assets, Course, EXAM_MARKER, MAX_ASSET_SIDE, assets_for, check_lesson, load_course,
+    Assets, Course, EXAM_MARKER, MAX_ASSET_SIDE, assets_for, check_lesson, check_lesson_as, load_course,
     load_course_as, load_dir, load_embedded, load_files, locate_assets,
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
