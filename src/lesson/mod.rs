@@ -10,8 +10,8 @@ pub mod params;
 mod schema;
 
 pub use check::{
-    Assets, Course, EXAM_MARKER, MAX_ASSET_SIDE, assets_for, check_lesson, check_lesson_as, load_course,
-    load_course_as, load_dir, load_embedded, load_files, locate_assets,
+    Assets, Course, EXAM_MARKER, MAX_ASSET_SIDE, assets_for, check_lesson, check_lesson_as,
+    load_course, load_course_as, load_dir, load_embedded, load_files, locate_assets,
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
 pub use figures::{pixmap_to_film, render_all, render_figure, step_figures, untitled};
