@@ -295,7 +295,18 @@ pub fn render_step(
         })
         .collect::<Result<_, String>>()
         .map_err(|e| usage(format!("--step: {e}")))?;
-    Ok(side_by_side(&films))
+    let mut out = side_by_side(&films);
+    // A scene step's overlays (the N, L, V, R, H arrows) are drawn over it.
+    if let shadelab::lesson::Step::Scene {
+        scene, overlays, ..
+    } = &l.steps[step]
+    {
+        for shadelab::lesson::Overlay::Vectors { x, y } in overlays {
+            shadelab::render::overlay::draw_vectors(&mut out, scene, f64::from(*x), f64::from(*y))
+                .map_err(|e| usage(format!("--step: {e}")))?;
+        }
+    }
+    Ok(out)
 }
 
 /// `film` with its panel label drawn in the top-left corner.

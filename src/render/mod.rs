@@ -9,6 +9,7 @@ mod geometry;
 mod kernel;
 pub mod mesh;
 mod naive;
+pub mod overlay;
 pub mod ptm;
 mod renderer;
 mod scene;

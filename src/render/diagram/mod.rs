@@ -34,6 +34,30 @@ use tiny_skia::{
 /// The largest width or height a diagram is drawn at, pixels.
 pub const MAX_DIAGRAM_SIZE: u32 = 16384;
 
+/// Draws `label` centred at (x, y), `size` pixels per em, in `color`: the
+/// labels of overlays drawn over scenes.
+pub fn draw_text(
+    pixmap: &mut Pixmap,
+    label: &str,
+    x: f32,
+    y: f32,
+    size: f32,
+    color: Color,
+) -> Result<(), DiagramError> {
+    let font = text::font()?;
+    text::draw(
+        pixmap,
+        &font,
+        label,
+        size,
+        Markup::Plain,
+        color,
+        (x, y),
+        (HAlign::Center, VAlign::Middle),
+    );
+    Ok(())
+}
+
 /// Draws a panel label (such as "A") in a white box at the top-left corner
 /// of `pixmap`, `size` pixels per em: how a compare step's panels are
 /// marked on a slide.

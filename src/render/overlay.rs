@@ -1,0 +1,145 @@
+//! Overlays drawn over a scene's image: the lecture's vectors N, L, V, R and
+//! H at a surface point, for slides (`shadelab render --lesson`).
+
+use super::camera::Ray;
+use super::toolbox::Toolbox;
+use super::{Film, Scene, diagram, srgb_decode};
+use glam::{DVec3, Vec3};
+use tiny_skia::{Color, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
+
+/// The vectors at the surface point seen at image point (x, y) of `scene`
+/// (the view's coordinates, each in [−extent, extent]): the point and the
+/// unit N, L (the first light's), V, R = 2(N·L)N − L and H = (L+V)/|L+V|.
+/// `None` where no surface is seen or the scene has no light.
+#[must_use]
+pub fn vectors_at(scene: &Scene, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3); 5])> {
+    let tb = Toolbox::new(scene);
+    let frame = *tb.frame();
+    let ray: Ray = frame.ray(x, y);
+    let hit = tb.trace(&ray)?;
+    let sample = scene.lights.first()?.sample(hit.p.as_vec3())?;
+    let (n, l, v) = (hit.n.normalize_or_zero(), sample.wi, hit.v);
+    let r = (2.0 * n.dot(l) * n - l).normalize_or_zero();
+    let h = (l + v).normalize_or_zero();
+    Some((hit.p, [('N', n), ('L', l), ('V', v), ('R', r), ('H', h)]))
+}
+
+/// Draws the vectors at image point (x, y) as labelled arrows over `film`
+/// (rendered from `scene` at its size). Nothing is drawn where no surface
+/// is seen.
+pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<(), String> {
+    let Some((p, vectors)) = vectors_at(scene, x, y) else {
+        return Ok(());
+    };
+    let (w, h) = (film.width(), film.height());
+    let frame = Toolbox::new(scene).frame().to_owned();
+    let to_px = |q: DVec3| {
+        frame.project(q).map(|pr| {
+            let px = (pr.x + frame.extent) / (2.0 * frame.extent) * w as f64;
+            let py = (frame.extent - pr.y) / (2.0 * frame.extent) * h as f64;
+            (px as f32, py as f32)
+        })
+    };
+    let mut pixmap = Pixmap::from_vec(
+        film.to_srgb8_rgba(),
+        tiny_skia::IntSize::from_wh(w as u32, h as u32).ok_or("an empty image")?,
+    )
+    .ok_or("an image of the wrong size")?;
+    let Some(origin) = to_px(p) else {
+        return Ok(());
+    };
+    let len = 0.45 * f64::from(scene.camera.extent);
+    let unit = (w.min(h) as f32 / 256.0).max(1.0);
+    for (label, d, rgb) in vectors
+        .iter()
+        .zip([
+            [0.95, 0.95, 0.95],
+            [1.0, 0.75, 0.1],
+            [0.35, 0.7, 1.0],
+            [1.0, 0.35, 0.35],
+            [0.4, 0.9, 0.45],
+        ])
+        .map(|((c, d), rgb)| (*c, *d, rgb))
+    {
+        let Some(tip) = to_px(p + d.as_dvec3() * len) else {
+            continue;
+        };
+        let color = Color::from_rgba(rgb[0], rgb[1], rgb[2], 1.0).unwrap_or(Color::WHITE);
+        let mut paint = Paint::default();
+        paint.set_color(color);
+        paint.anti_alias = true;
+        let stroke = Stroke {
+            width: 1.6 * unit,
+            line_cap: LineCap::Round,
+            ..Stroke::default()
+        };
+        let (dx, dy) = (tip.0 - origin.0, tip.1 - origin.1);
+        let l = (dx * dx + dy * dy).sqrt();
+        let mut pb = PathBuilder::new();
+        pb.move_to(origin.0, origin.1);
+        pb.line_to(tip.0, tip.1);
+        if l > 1.0 {
+            // The arrowhead: two strokes back from the tip.
+            let (ux, uy) = (dx / l, dy / l);
+            let head = 6.0 * unit;
+            for s in [-0.5f32, 0.5] {
+                let (c, sn) = (s.cos(), s.sin());
+                let (bx, by) = (ux * c - uy * sn, ux * sn + uy * c);
+                pb.move_to(tip.0, tip.1);
+                pb.line_to(tip.0 - head * bx, tip.1 - head * by);
+            }
+        }
+        if let Some(path) = pb.finish() {
+            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+        }
+        let (ux, uy) = if l > 0.0 {
+            (dx / l, dy / l)
+        } else {
+            (0.0, -1.0)
+        };
+        diagram::draw_text(
+            &mut pixmap,
+            &label.to_string(),
+            tip.0 + 7.0 * unit * ux,
+            tip.1 + 7.0 * unit * uy,
+            11.0 * unit,
+            color,
+        )
+        .map_err(|e| e.to_string())?;
+    }
+    for (out, px) in film.pixels_mut().iter_mut().zip(pixmap.pixels()) {
+        let c = px.demultiply();
+        let d = |k: u8| srgb_decode(f64::from(k) / 255.0) as f32;
+        *out = [d(c.red()), d(c.green()), d(c.blue())];
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// At the image centre of the lab sphere N = V = +z, and R and H follow
+    /// the lecture's formulas for the default light.
+    #[test]
+    fn vectors_follow_the_formulas() {
+        let scene = Scene::default();
+        let (p, v) = vectors_at(&scene, 0.0, 0.0).expect("the sphere is seen");
+        assert!((p - DVec3::Z).length() < 1e-9);
+        let get = |c: char| {
+            v.iter()
+                .find(|(k, _)| *k == c)
+                .map(|(_, d)| *d)
+                .expect("vector")
+        };
+        let (n, l, vv, r, h) = (get('N'), get('L'), get('V'), get('R'), get('H'));
+        assert!((n - Vec3::Z).length() < 1e-6 && (vv - Vec3::Z).length() < 1e-6);
+        assert!((r - (2.0 * n.dot(l) * n - l)).length() < 1e-6);
+        assert!((h - (l + vv).normalize()).length() < 1e-6);
+        assert!(vectors_at(&scene, 1.05, 1.05).is_none(), "off the sphere");
+        let mut film = super::super::render(&scene, &super::super::RenderSettings::new(64, 64));
+        let before = film.clone();
+        draw_vectors(&mut film, &scene, 0.3, 0.2).expect("draws");
+        assert!(film.max_abs_diff(&before) > 0.1, "arrows are drawn");
+    }
+}
