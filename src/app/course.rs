@@ -214,8 +214,10 @@ pub struct CourseLab<R: Recorder, C: Clock> {
     hashes: Vec<String>,
     recorder: R,
     clock: C,
-    /// Per lesson id, the step to reopen it at (the last one viewed).
-    resume: HashMap<String, usize>,
+    /// This student's progress in the log's earlier sessions, by lesson id:
+    /// where each lesson reopens (its last step viewed), and what the front
+    /// end marks as done. A reset lesson starts afresh.
+    earlier: HashMap<String, LessonProgress>,
 }
 
 impl<R: Recorder, C: Clock> CourseLab<R, C> {
@@ -234,10 +236,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             .into_iter()
             .filter(|e| e.student == student)
             .collect();
-        let resume = progress(&history)
-            .into_iter()
-            .filter_map(|(id, p)| Some((id, p.last_step?)))
-            .collect();
+        let earlier = progress(&history);
         let mut lab = Self {
             course,
             student: student.to_string(),
@@ -249,7 +248,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             hashes,
             recorder,
             clock,
-            resume,
+            earlier,
         };
         let e = lab.event(EventKind::SessionStart);
         let out = lab.emit(e);
@@ -302,6 +301,13 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     #[must_use]
     pub fn current_question(&self) -> Option<&QuestionState> {
         self.questions.get(&(self.lesson, self.step))
+    }
+
+    /// This student's progress in the log's earlier sessions, by lesson id
+    /// (less the lessons reset since).
+    #[must_use]
+    pub fn earlier_progress(&self) -> &HashMap<String, LessonProgress> {
+        &self.earlier
     }
 
     /// Whether some events could not be saved yet (quitting should warn).
@@ -393,9 +399,9 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 self.lesson = i;
                 let l = &self.course.lessons[i];
                 self.step = self
-                    .resume
+                    .earlier
                     .get(&l.id)
-                    .copied()
+                    .and_then(|p| p.last_step)
                     .filter(|&s| s < l.steps.len())
                     .unwrap_or(0);
                 let mut e = self.event(EventKind::LessonOpen);
@@ -484,9 +490,9 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 self.scenes.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 match &lesson {
                     Some(id) => {
-                        self.resume.remove(id);
+                        self.earlier.remove(id);
                     }
-                    None => self.resume.clear(),
+                    None => self.earlier.clear(),
                 }
                 self.emit(e)
             }

@@ -69,20 +69,7 @@ fn check_sources(paths: &[PathBuf]) -> Result<Vec<(String, String, Assets, bool)
     let mut out = Vec::new();
     for p in paths {
         let files: Vec<PathBuf> = if p.is_dir() {
-            let mut v: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(|e| format!("{}: cannot read the folder: {e}", p.display()))?
-                .filter_map(Result::ok)
-                .map(|e| e.path())
-                .filter(|f| f.extension().is_some_and(|x| x == "ron"))
-                .collect();
-            v.sort();
-            if v.is_empty() {
-                return Err(format!(
-                    "{}: expected lesson files (*.ron); found none",
-                    p.display()
-                ));
-            }
-            v
+            lesson::lesson_files(p).map_err(|e| format!("{}: {e}", p.display()))?
         } else {
             vec![p.clone()]
         };
@@ -311,16 +298,11 @@ pub fn render_step(
 
 /// `film` with its panel label drawn in the top-left corner.
 fn labelled(film: &Film, label: char) -> Result<Film, String> {
-    let (w, h) = (film.width() as u32, film.height() as u32);
-    let mut pixmap = tiny_skia::Pixmap::from_vec(
-        film.to_srgb8_rgba(),
-        tiny_skia::IntSize::from_wh(w, h).ok_or("an empty image")?,
-    )
-    .ok_or("an image of the wrong size")?;
+    let mut pixmap = film.to_pixmap().ok_or("an empty image")?;
     let size = (film.height().min(film.width()) as f32 / 9.0).max(10.0);
     shadelab::render::diagram::draw_label(&mut pixmap, &label.to_string(), size)
         .map_err(|e| e.to_string())?;
-    Ok(lesson::pixmap_to_film(&pixmap))
+    Ok(Film::from_pixmap(&pixmap))
 }
 
 /// Films of one height laid out left to right with a 4-pixel gap.

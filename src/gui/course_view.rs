@@ -435,16 +435,6 @@ impl Session {
         let index = lesson
             .as_ref()
             .map(|id| course.lessons.iter().position(|l| &l.id == id));
-        // Progress from the log's earlier sessions, beside the caller's.
-        let mut progress = progress;
-        let earlier: Vec<_> = recorder
-            .history()
-            .into_iter()
-            .filter(|e| e.student == student)
-            .collect();
-        for (id, p) in crate::app::progress(&earlier) {
-            progress.entry(id).or_insert(p);
-        }
         let (lab, out) = CourseLab::new(
             course,
             student,
@@ -452,6 +442,11 @@ impl Session {
             recorder,
             SystemClock::default(),
         );
+        // The log's earlier sessions (read by the core), beside the caller's.
+        let mut progress = progress;
+        for (id, p) in lab.earlier_progress() {
+            progress.entry(id.clone()).or_insert_with(|| p.clone());
+        }
         let mut session = Self {
             lab,
             log: LogState::Saved,

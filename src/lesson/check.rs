@@ -60,8 +60,25 @@ pub fn load_embedded() -> Result<Course, Vec<LessonError>> {
     load_course(sources, Assets::Embedded)
 }
 
+/// The lesson files of a course folder: its `*.ron`, in file-name order;
+/// the message says what is wrong (unreadable, or no lessons).
+pub fn lesson_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let rd = std::fs::read_dir(dir).map_err(|e| format!("cannot read the folder: {e}"))?;
+    let mut paths: Vec<PathBuf> = rd
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    paths.sort();
+    if paths.is_empty() {
+        return Err("expected lesson files (*.ron) in the folder; found none".into());
+    }
+    Ok(paths)
+}
+
 /// An instructor's course: every `*.ron` in `dir`, in file-name order;
 /// assets in `dir/assets`, or `dir/../assets` (this repository's layout).
+/// A folder holding [`EXAM_MARKER`] is read as an exam copy.
 pub fn load_dir(dir: &Path) -> Result<Course, Vec<LessonError>> {
     let err = |m: String| {
         vec![LessonError {
@@ -73,18 +90,7 @@ pub fn load_dir(dir: &Path) -> Result<Course, Vec<LessonError>> {
             message: m,
         }]
     };
-    let rd = std::fs::read_dir(dir).map_err(|e| err(format!("cannot read the folder: {e}")))?;
-    let mut paths: Vec<PathBuf> = rd
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-        .collect();
-    paths.sort();
-    if paths.is_empty() {
-        return Err(err(
-            "expected lesson files (*.ron) in the folder; found none".into(),
-        ));
-    }
+    let paths = lesson_files(dir).map_err(err)?;
     if dir.join(EXAM_MARKER).is_file() {
         let mut sources = Vec::new();
         for p in &paths {

@@ -3,7 +3,7 @@
 
 use super::schema::{Answer, Figure, LABELS, Lesson, Step};
 use crate::quiz;
-use crate::render::{Film, RenderSettings, Renderer, Scene, slides, srgb_decode};
+use crate::render::{Film, RenderSettings, Renderer, Scene, slides};
 
 /// Renders `figure` at `settings`' size: a scene through the renderer, a
 /// diagram through tiny-skia (its sRGB pixels decoded to linear).
@@ -25,22 +25,9 @@ pub fn render_figure(
                 u32::try_from(settings.height).map_err(|e| e.to_string())?,
             );
             let pixmap = slides::draw(diagram, scene.as_ref().unwrap_or(&base), w, h)?;
-            Ok(pixmap_to_film(&pixmap))
+            Ok(Film::from_pixmap(&pixmap))
         }
     }
-}
-
-/// An opaque pixmap as a linear film.
-#[must_use]
-pub fn pixmap_to_film(p: &tiny_skia::Pixmap) -> Film {
-    let (w, h) = (p.width() as usize, p.height() as usize);
-    let mut film = Film::new(w, h);
-    for (out, px) in film.pixels_mut().iter_mut().zip(p.pixels()) {
-        let c = px.demultiply();
-        let d = |k: u8| srgb_decode(f64::from(k) / 255.0) as f32;
-        *out = [d(c.red()), d(c.green()), d(c.blue())];
-    }
-    film
 }
 
 /// A choice's figure with any diagram title left out unless the lesson

@@ -11,10 +11,10 @@ mod schema;
 
 pub use check::{
     Assets, Course, EXAM_MARKER, MAX_ASSET_SIDE, assets_for, check_lesson, check_lesson_as,
-    load_course, load_course_as, load_dir, load_embedded, load_files, locate_assets,
+    lesson_files, load_course, load_course_as, load_dir, load_embedded, load_files, locate_assets,
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
-pub use figures::{pixmap_to_film, render_all, render_figure, step_figures, untitled};
+pub use figures::{render_all, render_figure, step_figures, untitled};
 pub use hash::{lesson_hash, without_answers};
 pub use load::{LessonError, parse};
 pub use schema::*;

@@ -167,6 +167,31 @@ fn probe(scene: &Scene) -> Film {
     )
 }
 
+/// The brightest channel of any pixel.
+fn peak(film: &Film) -> f64 {
+    f64::from(
+        film.pixels()
+            .iter()
+            .flatten()
+            .fold(0.0f32, |m, &c| m.max(c)),
+    )
+}
+
+/// Every distinct (ka, kd, ks) of the sets, in the sets' order.
+fn triples(ka: &[f32], kd: &[f32], ks: &[f32]) -> Vec<(f32, f32, f32)> {
+    let mut out = Vec::new();
+    for &a in ka {
+        for &d in kd {
+            for &s in ks {
+                if !out.contains(&(a, d, s)) {
+                    out.push((a, d, s));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// RMS difference of two films relative to `peak`.
 fn relative_rms(a: &Film, b: &Film, peak: f64) -> f64 {
     a.rms_diff(b) / peak.max(1e-12)
@@ -202,12 +227,7 @@ pub fn generate(g: &Generator, seed: u64) -> Result<Instance, QuizError> {
         _ => return Err(err("each of ka, kd and ks needs at least one value")),
     };
     let right_film = probe(&with_coefficients(scene, right));
-    let peak = right_film
-        .pixels()
-        .iter()
-        .flatten()
-        .fold(0.0f32, |m, &c| m.max(c));
-    let peak = f64::from(peak);
+    let peak = peak(&right_film);
     if peak <= 0.0 {
         return Err(err(
             "the right rendering is black; no difference can be measured",
@@ -215,16 +235,10 @@ pub fn generate(g: &Generator, seed: u64) -> Result<Instance, QuizError> {
     }
     // Every other triple of the sets, in an order the seed decides; keep the
     // first that differ enough.
-    let mut others: Vec<(f32, f32, f32)> = Vec::new();
-    for &a in ka {
-        for &d in kd {
-            for &s in ks {
-                if (a, d, s) != right && !others.contains(&(a, d, s)) {
-                    others.push((a, d, s));
-                }
-            }
-        }
-    }
+    let mut others: Vec<(f32, f32, f32)> = triples(ka, kd, ks)
+        .into_iter()
+        .filter(|&t| t != right)
+        .collect();
     rng.shuffle(&mut others);
     let wanted = choices.saturating_sub(1);
     let mut wrong = Vec::new();
@@ -304,22 +318,13 @@ pub fn check_generator(g: &Generator) -> Result<(), String> {
         choices,
         min_difference,
     } = g;
-    let mut triples = Vec::new();
-    for &a in ka {
-        for &d in kd {
-            for &s in ks {
-                if !triples.contains(&(a, d, s)) {
-                    triples.push((a, d, s));
-                }
-            }
-        }
-    }
+    let triples = triples(ka, kd, ks);
     let films: Vec<Film> = triples
         .iter()
         .map(|&t| probe(&with_coefficients(scene, t)))
         .collect();
     for (i, f) in films.iter().enumerate() {
-        let peak = f64::from(f.pixels().iter().flatten().fold(0.0f32, |m, &c| m.max(c)));
+        let peak = peak(f);
         if peak <= 0.0 {
             return Err(format!(
                 "coefficients-v1: ({}) renders black; no instance can be told apart",

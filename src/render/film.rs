@@ -123,6 +123,30 @@ impl Film {
         out
     }
 
+    /// The film as an opaque 8-bit sRGB pixmap, to draw on (labels,
+    /// overlays); `None` for an empty film.
+    #[must_use]
+    pub fn to_pixmap(&self) -> Option<tiny_skia::Pixmap> {
+        let size = tiny_skia::IntSize::from_wh(
+            u32::try_from(self.width).ok()?,
+            u32::try_from(self.height).ok()?,
+        )?;
+        tiny_skia::Pixmap::from_vec(self.to_srgb8_rgba(), size)
+    }
+
+    /// An opaque pixmap (a diagram, or a film drawn on) as a linear film:
+    /// its sRGB values decoded.
+    #[must_use]
+    pub fn from_pixmap(p: &tiny_skia::Pixmap) -> Film {
+        let mut film = Film::new(p.width() as usize, p.height() as usize);
+        let d = |k: u8| srgb_decode(f64::from(k) / 255.0) as f32;
+        for (out, px) in film.pixels.iter_mut().zip(p.pixels()) {
+            let c = px.demultiply();
+            *out = [d(c.red()), d(c.green()), d(c.blue())];
+        }
+        film
+    }
+
     /// 8-bit sRGB, RGB, row-major from the top row.
     #[must_use]
     pub fn to_srgb8_rgb(&self) -> Vec<u8> {

@@ -2,10 +2,10 @@
 //! H at a surface point, for slides (`shadelab render --lesson`).
 
 use super::camera::Ray;
-use super::toolbox::Toolbox;
-use super::{Film, Scene, diagram, srgb_decode};
+use super::toolbox::{Maps, Toolbox};
+use super::{Film, Scene, diagram};
 use glam::{DVec3, Vec3};
-use tiny_skia::{Color, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
+use tiny_skia::{Color, LineCap, Paint, PathBuilder, Stroke, Transform};
 
 /// The vectors at the surface point seen at image point (x, y) of `scene`
 /// (the view's coordinates, each in [−extent, extent]): the point and the
@@ -13,9 +13,14 @@ use tiny_skia::{Color, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
 /// `None` where no surface is seen or the scene has no light.
 #[must_use]
 pub fn vectors_at(scene: &Scene, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3); 5])> {
-    let tb = Toolbox::new(scene);
-    let frame = *tb.frame();
-    let ray: Ray = frame.ray(x, y);
+    let maps = Maps::load(scene).unwrap_or_default();
+    probe(&Toolbox::new(scene, &maps), x, y)
+}
+
+/// The vectors at image point (x, y) as `tb` sees them.
+fn probe(tb: &Toolbox<'_>, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3); 5])> {
+    let scene = tb.scene();
+    let ray: Ray = tb.frame().ray(x, y);
     let hit = tb.trace(&ray)?;
     let sample = scene.lights.first()?.sample(hit.p.as_vec3())?;
     let (n, l, v) = (hit.n.normalize_or_zero(), sample.wi, hit.v);
@@ -28,11 +33,13 @@ pub fn vectors_at(scene: &Scene, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3)
 /// (rendered from `scene` at its size). Nothing is drawn where no surface
 /// is seen.
 pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<(), String> {
-    let Some((p, vectors)) = vectors_at(scene, x, y) else {
+    let maps = Maps::load(scene).unwrap_or_default();
+    let tb = Toolbox::new(scene, &maps);
+    let Some((p, vectors)) = probe(&tb, x, y) else {
         return Ok(());
     };
     let (w, h) = (film.width(), film.height());
-    let frame = Toolbox::new(scene).frame().to_owned();
+    let frame = *tb.frame();
     let to_px = |q: DVec3| {
         frame.project(q).map(|pr| {
             let px = (pr.x + frame.extent) / (2.0 * frame.extent) * w as f64;
@@ -40,11 +47,7 @@ pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<()
             (px as f32, py as f32)
         })
     };
-    let mut pixmap = Pixmap::from_vec(
-        film.to_srgb8_rgba(),
-        tiny_skia::IntSize::from_wh(w as u32, h as u32).ok_or("an empty image")?,
-    )
-    .ok_or("an image of the wrong size")?;
+    let mut pixmap = film.to_pixmap().ok_or("an empty image")?;
     let Some(origin) = to_px(p) else {
         return Ok(());
     };
@@ -107,11 +110,7 @@ pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<()
         )
         .map_err(|e| e.to_string())?;
     }
-    for (out, px) in film.pixels_mut().iter_mut().zip(pixmap.pixels()) {
-        let c = px.demultiply();
-        let d = |k: u8| srgb_decode(f64::from(k) / 255.0) as f32;
-        *out = [d(c.red()), d(c.green()), d(c.blue())];
-    }
+    *film = Film::from_pixmap(&pixmap);
     Ok(())
 }
 

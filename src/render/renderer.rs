@@ -5,8 +5,9 @@ use super::adaptive::{
 };
 use super::frame::{Frame, FrameLight};
 use super::kernel::{Batch, shade};
+use super::toolbox::Maps;
 use super::view::{x_edge, y_edge};
-use super::{Film, PixelMode, RenderSettings, Scene};
+use super::{Film, Object, PixelMode, RenderSettings, Scene};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, PoisonError};
@@ -39,6 +40,8 @@ pub struct Renderer {
     /// kept as a value updated in place, so a new scene costs no allocation.
     prepared: (Scene, RenderSettings),
     prepared_valid: bool,
+    /// The toolbox's meshes and maps, with the object they were loaded for.
+    maps: Option<(Object, Maps)>,
     /// One scratch per worker thread, so no frame allocates once warm.
     scratch: Vec<Mutex<Scratch>>,
 }
@@ -84,6 +87,7 @@ impl Renderer {
             frame: Frame::empty(),
             prepared: (Scene::default(), RenderSettings::default()),
             prepared_valid: false,
+            maps: None,
             scratch: Vec::new(),
         }
     }
@@ -92,6 +96,7 @@ impl Renderer {
     /// starts from scratch (buffers are kept; they hold no results).
     pub fn invalidate(&mut self) {
         self.prepared_valid = false;
+        self.maps = None;
     }
 
     /// Renders `scene` into `film`, resizing it to the settings' size.
@@ -107,7 +112,16 @@ impl Renderer {
         let (w, h) = (settings.width, settings.height);
         film.resize(w, h);
         if !scene.is_lab_sphere() {
-            return super::toolbox::render_into(scene, settings, film);
+            // Meshes and maps depend only on the object: load them once, not
+            // on every frame of a slider drag.
+            let maps = match &mut self.maps {
+                Some((object, maps)) if *object == scene.object => maps,
+                slot => {
+                    let maps = Maps::load(scene).unwrap_or_default();
+                    &slot.insert((scene.object.clone(), maps)).1
+                }
+            };
+            return super::toolbox::render_into(scene, settings, film, maps);
         }
         let current =
             self.prepared_valid && self.prepared.0 == *scene && self.prepared.1 == *settings;

@@ -78,7 +78,7 @@ pub(crate) struct Toolbox<'a> {
     frame: CameraFrame,
     scale: DVec3,
     earth: Option<EarthFrame>,
-    maps: Maps,
+    maps: &'a Maps,
 }
 
 /// What the scene's names refer to, loaded once per render: the mesh (in
@@ -116,8 +116,10 @@ fn asset_path(name: &str) -> Result<PathBuf, String> {
 }
 
 impl Maps {
-    fn load(scene: &Scene) -> Result<Self, String> {
+    /// Loads what `scene.object` names; they depend on nothing else.
+    pub(crate) fn load(scene: &Scene) -> Result<Self, String> {
         let o = &scene.object;
+        let bump = load_bump(o)?;
         let mesh = match &o.mesh {
             None => None,
             Some(spec) => {
@@ -134,19 +136,6 @@ impl Maps {
                         .transformed(model, normals)
                         .map_err(|e| e.to_string())?,
                 )
-            }
-        };
-        let bump = match &o.bump {
-            None => None,
-            Some(spec) => {
-                let name = spec.source.trim();
-                let source = if name.to_ascii_lowercase().ends_with(".png") {
-                    let path = asset_path(name)?;
-                    HeightSource::Image(HeightImage::from_png(&path).map_err(|e| e.to_string())?)
-                } else {
-                    HeightSource::parse_in(name, &assets_dir()).map_err(|e| e.to_string())?
-                };
-                Some(Bump::new(source, spec.strength).map_err(|e| e.to_string())?)
             }
         };
         let normal_map = match &o.normal_map {
@@ -180,9 +169,26 @@ impl Maps {
     }
 }
 
-/// The scene's bump map, loaded.
+/// The object's bump map, loaded.
+fn load_bump(o: &super::Object) -> Result<Option<Bump>, String> {
+    let Some(spec) = &o.bump else {
+        return Ok(None);
+    };
+    let name = spec.source.trim();
+    let source = if name.to_ascii_lowercase().ends_with(".png") {
+        let path = asset_path(name)?;
+        HeightSource::Image(HeightImage::from_png(&path).map_err(|e| e.to_string())?)
+    } else {
+        HeightSource::parse_in(name, &assets_dir()).map_err(|e| e.to_string())?
+    };
+    Bump::new(source, spec.strength)
+        .map(Some)
+        .map_err(|e| e.to_string())
+}
+
+/// The scene's bump map, loaded (and nothing else).
 pub(crate) fn scene_bump(scene: &Scene) -> Result<Option<Bump>, String> {
-    Maps::load(scene).map(|m| m.bump)
+    load_bump(&scene.object)
 }
 
 /// Checks that every mesh, map and file the scene names can be loaded; the
@@ -197,13 +203,15 @@ impl<'a> Toolbox<'a> {
         &self.frame
     }
 
-    /// The prepared frame; a map that fails to load is left out (callers
-    /// check [`check_assets`] first to report it).
-    pub(crate) fn new(scene: &'a Scene) -> Self {
-        Self::with_maps(scene, Maps::load(scene).unwrap_or_default())
+    /// The scene it draws.
+    pub(crate) fn scene(&self) -> &'a Scene {
+        self.scene
     }
 
-    fn with_maps(scene: &'a Scene, maps: Maps) -> Self {
+    /// The prepared frame over `maps`, loaded from `scene` (a map that
+    /// failed to load is left out: callers check [`check_assets`] first to
+    /// report it).
+    pub(crate) fn new(scene: &'a Scene, maps: &'a Maps) -> Self {
         let scale = scene.object.scale64();
         let reach = scale.max_element().max(if scene.plane { 4.0 } else { 1.0 });
         Self {
@@ -621,8 +629,9 @@ pub(crate) fn render_into(
     scene: &Scene,
     settings: &RenderSettings,
     film: &mut Film,
+    maps: &Maps,
 ) -> RenderStats {
-    let tb = Toolbox::new(scene);
+    let tb = Toolbox::new(scene, maps);
     let (w, h) = (settings.width, settings.height);
     if tb.maps.mesh.is_some() {
         return render_mesh(&tb, settings, film);
@@ -711,7 +720,7 @@ mod tests {
         let scene = Scene::default();
         let settings = RenderSettings::new(64, 64).with_pixel(PixelMode::Centre);
         let mut film = Film::new(64, 64);
-        let _ = render_into(&scene, &settings, &mut film);
+        let _ = render_into(&scene, &settings, &mut film, &Maps::default());
         for j in 0..64 {
             for i in 0..64 {
                 let (x, y) = crate::render::view::pixel_centre(i, j, 64, 64);
@@ -758,7 +767,7 @@ mod tests {
         };
         let settings = RenderSettings::new(65, 65).with_pixel(PixelMode::Centre);
         let mut film = Film::new(65, 65);
-        let _ = render_into(&scene, &settings, &mut film);
+        let _ = render_into(&scene, &settings, &mut film, &Maps::default());
         let centre = film.get(32, 32)[0];
         for (i, j) in [(30, 32), (34, 32), (32, 30), (32, 34)] {
             assert!(film.get(i, j)[0] < centre);
@@ -819,7 +828,8 @@ mod tests {
             lights: vec![Light::directional(Vec3::Y, Vec3::ONE).expect("unit")],
             ..Scene::default()
         };
-        let tb = Toolbox::new(&scene);
+        let maps = Maps::load(&scene).expect("no maps");
+        let tb = Toolbox::new(&scene, &maps);
         // Looking straight down: the image centre is the sphere's top, the
         // plane just outside the sphere is lit, under it would be shadowed.
         let lit = tb.radiance_at(2.0, 0.0);
