@@ -31,11 +31,13 @@ fn three(s: &str) -> Option<[f64; 3]> {
     Some(out)
 }
 
-/// A reflection coefficient (`--ka`, `--kd`, `--ks`): finite and ≥ 0.
+/// A reflection coefficient (`--ka`, `--kd`, `--ks`), and the other
+/// non-negative factors (`--sigma`, `--bump-strength`): finite, 0 to 1e7
+/// ([`shadelab::shade::MAX_COEFFICIENT`], also the largest bump strength).
 pub fn coefficient(s: &str) -> Result<f32, String> {
     finite_f32(s)
-        .filter(|&v| v >= 0.0)
-        .ok_or_else(|| format!("expected a finite number ≥ 0, got '{}'", shown(s)))
+        .filter(|&v| shadelab::shade::limits::is_coefficient(v))
+        .ok_or_else(|| format!("expected a finite number from 0 to 1e7, got '{}'", shown(s)))
 }
 
 /// The specular exponent: 0 to 10⁷.
@@ -161,16 +163,17 @@ impl fmt::Display for Rgb {
     }
 }
 
-/// A colour: three comma-separated finite numbers ≥ 0 (values above 1 are
-/// brighter than white, not clamped).
+/// A colour: three comma-separated finite numbers from 0 to 1e6
+/// ([`shadelab::shade::MAX_COLOR`]; values above 1 are brighter than white,
+/// not clamped).
 pub fn rgb(s: &str) -> Result<Rgb, String> {
     three(s)
         .map(|c| DVec3::from_array(c).as_vec3())
-        .filter(|c| c.is_finite() && c.min_element() >= 0.0)
+        .filter(|&c| shadelab::shade::limits::is_color(c))
         .map(Rgb)
         .ok_or_else(|| {
             format!(
-                "expected a colour R,G,B of three comma-separated finite numbers ≥ 0, got '{}'",
+                "expected a colour R,G,B of three comma-separated finite numbers from 0 to 1e6, got '{}'",
                 shown(s)
             )
         })
@@ -284,10 +287,10 @@ pub fn light_spec(s: &str) -> Result<LightSpec, String> {
     let point = |t: &str, what: &str| {
         three(t)
             .map(|p| DVec3::from_array(p).as_vec3())
-            .filter(|p| p.is_finite())
+            .filter(|&p| shadelab::shade::limits::is_position(p))
             .ok_or_else(|| {
                 format!(
-                    "expected the {what} as X,Y,Z of three finite numbers, got '{}' in '{}'",
+                    "expected the {what} as X,Y,Z of three finite numbers from -1e12 to 1e12, got '{}' in '{}'",
                     shown(t),
                     shown(s)
                 )
@@ -420,9 +423,15 @@ mod tests {
         assert_eq!(coefficient("0.25"), Ok(0.25));
         assert_eq!(coefficient(" 0 "), Ok(0.0));
         assert_eq!(coefficient("3"), Ok(3.0));
-        for bad in ["-0.1", "nan", "NaN", "inf", "-inf", "1e39", "", "x", "1,2"] {
+        assert_eq!(coefficient("1e7"), Ok(1e7));
+        for bad in [
+            "-0.1", "nan", "NaN", "inf", "-inf", "1e39", "1.0001e7", "", "x", "1,2",
+        ] {
             let e = coefficient(bad).unwrap_err();
-            assert!(e.starts_with("expected a finite number ≥ 0"), "{bad}: {e}");
+            assert!(
+                e.starts_with("expected a finite number from 0 to 1e7"),
+                "{bad}: {e}"
+            );
         }
     }
 
@@ -470,8 +479,10 @@ mod tests {
     fn colours() {
         assert_eq!(rgb("1,0.5,0"), Ok(Rgb(Vec3::new(1.0, 0.5, 0.0))));
         assert_eq!(rgb(" 2 , 2 , 2 "), Ok(Rgb(Vec3::splat(2.0))));
+        assert_eq!(rgb("1e6,0,0"), Ok(Rgb(Vec3::new(1e6, 0.0, 0.0))));
         for bad in [
-            "1,2", "1,2,3,4", "a,b,c", "-1,0,0", "nan,0,0", "0,inf,0", "1e39,0,0", "", "1;2;3",
+            "1,2", "1,2,3,4", "a,b,c", "-1,0,0", "nan,0,0", "0,inf,0", "1e39,0,0", "0,2e6,0", "",
+            "1;2;3",
         ] {
             let e = rgb(bad).unwrap_err();
             assert!(e.starts_with("expected a colour R,G,B"), "{bad}: {e}");

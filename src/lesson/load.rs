@@ -55,7 +55,13 @@ pub fn parse(source: &str, file: &str) -> Result<Lesson, LessonError> {
     let mut lesson: Lesson = options().from_str(source).map_err(|e| {
         let (line, col) = (e.span.start.line, e.span.start.col);
         let (line, col, message) = locate_value_error(source, line, col, &e.code)
-            .unwrap_or_else(|| (line, col, describe(&e.code)));
+            .unwrap_or_else(|| {
+                let (line, col) = match e.code {
+                    ron::Error::Message(_) => start_of_value(source, line, col),
+                    _ => (line, col),
+                };
+                (line, col, describe(&e.code))
+            });
         let mut message = message;
         if let Some(name) = doubled_parenthesis(source, line, col) {
             message.push_str(&format!(
@@ -96,6 +102,34 @@ fn position(source: &str, at: usize) -> (usize, usize) {
             col = 1;
         } else {
             col += 1;
+        }
+    }
+    (line, col)
+}
+
+/// A value refused by its range check (a `Message` error): the RON parser's
+/// span ends the value, which for a triple `(r, g, b)` is its closing
+/// parenthesis; point at the opening one instead, so the column is where the
+/// value starts. Scalars are already located at their first character.
+fn start_of_value(source: &str, line: usize, col: usize) -> (usize, usize) {
+    let chars: Vec<char> = source.chars().collect();
+    let Some(end) = offset(source, line, col) else {
+        return (line, col);
+    };
+    if chars.get(end) != Some(&')') {
+        return (line, col);
+    }
+    let mut depth = 0usize;
+    for k in (0..=end).rev() {
+        match chars[k] {
+            ')' => depth += 1,
+            '(' => {
+                depth -= 1;
+                if depth == 0 {
+                    return position(source, k);
+                }
+            }
+            _ => {}
         }
     }
     (line, col)
@@ -278,7 +312,15 @@ fn normalise(lesson: &mut Lesson) {
                 Light::Directional { direction, .. } | Light::Spot { direction, .. }
                     if (direction.length() - 1.0).abs() > 1e-6 =>
                 {
-                    *direction = direction.try_normalize().unwrap_or(*direction);
+                    // Where the plain normalisation under- or overflows
+                    // ((1e-40, 0, 0), (3e38, 3e38, 0)), divided by the
+                    // largest component first. Only there: the plain one
+                    // keeps every other lesson's numbers, and so its hash.
+                    let big = direction.abs().max_element();
+                    *direction = direction
+                        .try_normalize()
+                        .or_else(|| (*direction / big).try_normalize())
+                        .unwrap_or(*direction);
                 }
                 Light::Directional { .. } | Light::Spot { .. } => {}
                 Light::Point { .. } => {}

@@ -23,14 +23,30 @@ use serde::{Deserialize, Serialize};
 #[serde(default)]
 pub struct Camera {
     /// Azimuth of the camera's direction from the origin, degrees.
+    #[serde(deserialize_with = "de::view_az")]
     pub view_az: f32,
     /// Elevation of the camera's direction from the xy-plane, degrees.
+    #[serde(deserialize_with = "de::view_el")]
     pub view_el: f32,
     /// Full vertical field of view in degrees, in (0, 180); `None` is
     /// orthographic.
+    #[serde(deserialize_with = "de::fov_deg")]
     pub fov_deg: Option<f32>,
-    /// Half the side of the square the image covers at the origin.
+    /// Half the side of the square the image covers at the origin; > 0.
+    #[serde(deserialize_with = "de::extent")]
     pub extent: f32,
+}
+
+/// The fields' ranges, refused while a lesson is read (see
+/// [`crate::shade::limits`]); [`Camera::validate`] checks the same.
+mod de {
+    crate::shade::limits::de::readers! {
+        view_az: f32, |v: &f32| v.is_finite(), "a finite angle in degrees";
+        view_el: f32, |v: &f32| v.is_finite(), "a finite angle in degrees";
+        fov_deg: Option<f32>, |v: &Option<f32>| v.is_none_or(|f| f > 0.0 && f < 180.0),
+            "degrees greater than 0 and less than 180";
+        extent: f32, |v: &f32| v.is_finite() && *v > 0.0, "a finite number > 0";
+    }
 }
 
 impl Default for Camera {

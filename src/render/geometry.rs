@@ -2,7 +2,7 @@
 //! (optionally as a triangle mesh, bump- or normal-mapped), and the ground
 //! plane it stands on.
 
-use crate::shade::MAX_SHININESS;
+use crate::shade::limits::{self, is_exponent};
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +17,21 @@ pub const PLANE_Y: f64 = -1.0;
 
 /// Largest accepted scale factor (and the reciprocal of the smallest).
 pub const MAX_SCALE: f32 = 1e6;
+
+/// A scale factor: finite, 1/[`MAX_SCALE`] to [`MAX_SCALE`].
+#[must_use]
+pub fn is_scale(v: f32) -> bool {
+    v.is_finite() && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&v)
+}
+
+mod de {
+    use super::is_scale;
+    use glam::Vec3;
+    crate::shade::limits::de::readers! {
+        scale: Vec3, |s: &Vec3| s.to_array().into_iter().all(is_scale),
+            "three factors (sx, sy, sz), each from 1e-6 to 1e6";
+    }
+}
 
 /// How normals follow the model matrix M = diag(sx, sy, sz).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -77,7 +92,8 @@ fn yes() -> bool {
 pub struct BumpSpec {
     /// `bumps`, `ridges`, `noise`, or a PNG file under `assets/`.
     pub source: String,
-    /// How far the height moves the surface, in object units.
+    /// How far the height moves the surface, in object units, 0 ..= 10⁷.
+    #[serde(deserialize_with = "limits::de::strength")]
     pub strength: f32,
 }
 
@@ -100,6 +116,8 @@ pub struct NormalMapSpec {
 #[serde(default)]
 pub struct Object {
     /// The model matrix diag(sx, sy, sz); (1, 1, 1) is the lab sphere.
+    /// Each factor in 10⁻⁶ ..= 10⁶ ([`MAX_SCALE`]).
+    #[serde(deserialize_with = "de::scale")]
     pub scale: Vec3,
     /// How the normals are transformed.
     pub normals: NormalTransform,
@@ -141,15 +159,14 @@ impl Object {
     /// Checks the numbers; the message names the offending field.
     pub fn validate(&self) -> Result<(), String> {
         let s = self.scale;
-        let ok = |v: f32| v.is_finite() && (1.0 / MAX_SCALE..=MAX_SCALE).contains(&v);
-        if !(ok(s.x) && ok(s.y) && ok(s.z)) {
+        if !s.to_array().into_iter().all(is_scale) {
             return Err(format!(
                 "scale factors must be in 1e-6 ..= 1e6, got {},{},{}",
                 s.x, s.y, s.z
             ));
         }
         if let Some(b) = &self.bump
-            && !(b.strength.is_finite() && (0.0..=MAX_SHININESS).contains(&b.strength))
+            && !is_exponent(b.strength)
         {
             return Err(format!(
                 "bump strength must be in 0 ..= 1e7, got {}",

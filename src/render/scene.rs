@@ -3,6 +3,7 @@
 use super::camera::Camera;
 use super::geometry::Object;
 use crate::shade::brdf::Brdf;
+use crate::shade::limits::{self, COLOR_RANGE, is_color};
 use crate::shade::{Light, Material, Model};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -30,9 +31,11 @@ pub struct Scene {
     pub brdf: Option<Brdf>,
     /// The lights, summed.
     pub lights: Vec<Light>,
-    /// The ambient light Ia, linear RGB.
+    /// The ambient light Ia, linear RGB, each channel 0 ..= 10⁶.
+    #[serde(deserialize_with = "limits::de::ambient_light")]
     pub ambient_light: Vec3,
-    /// Radiance where nothing is hit, linear RGB.
+    /// Radiance where nothing is hit, linear RGB, each channel 0 ..= 10⁶.
+    #[serde(deserialize_with = "limits::de::background")]
     pub background: Vec3,
     /// How the scene is seen.
     pub camera: Camera,
@@ -40,7 +43,8 @@ pub struct Scene {
     pub object: Object,
     /// The ground plane y = −1 that the sphere stands on.
     pub plane: bool,
-    /// Point and spot lights fall off as 1/d².
+    /// Point and spot lights fall off as 1/d², with d taken as at least
+    /// [`crate::shade::MIN_LIGHT_DISTANCE`] (so the factor is ≤ 10¹²).
     pub attenuation: bool,
 }
 
@@ -82,8 +86,8 @@ impl Scene {
             ("ambient light", self.ambient_light),
             ("background", self.background),
         ] {
-            if !(c.is_finite() && c.min_element() >= 0.0) {
-                return Err(format!("{name} channels must be finite and ≥ 0, got {c}"));
+            if !is_color(c) {
+                return Err(format!("{name} must be {COLOR_RANGE}, got {c}"));
             }
         }
         Ok(())

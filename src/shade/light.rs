@@ -1,5 +1,8 @@
 //! Light sources. A closed enum, so a lesson file can name each kind.
 
+use super::limits::{
+    self, COLOR_RANGE, POSITION_RANGE, is_color, is_cone_angle, is_exponent, is_position,
+};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -9,10 +12,20 @@ use serde::{Deserialize, Serialize};
 pub enum Light {
     /// A light at infinity. `direction` is the unit vector from the surface
     /// toward the light, the same at every point.
-    Directional { direction: Vec3, color: Vec3 },
+    Directional {
+        #[serde(deserialize_with = "limits::de::direction")]
+        direction: Vec3,
+        #[serde(deserialize_with = "limits::de::color")]
+        color: Vec3,
+    },
     /// A light at a point: L = normalize(position − p) changes across the
     /// surface. No distance attenuation.
-    Point { position: Vec3, color: Vec3 },
+    Point {
+        #[serde(deserialize_with = "limits::de::position")]
+        position: Vec3,
+        #[serde(deserialize_with = "limits::de::color")]
+        color: Vec3,
+    },
     /// A spot light, as the lecture defines it. With w = normalize(p − p_L)
     /// the unit vector from the light to the surface point, d the unit cone
     /// axis pointing away from the light and θ the half-angle between d and
@@ -27,17 +40,21 @@ pub enum Light {
     /// w·d > cos θ"): that would light everything *outside* the cone. The
     /// condition here is the correct one.
     Spot {
+        #[serde(deserialize_with = "limits::de::position")]
         position: Vec3,
         /// The cone axis d, unit, pointing away from the light.
+        #[serde(deserialize_with = "limits::de::direction")]
         direction: Vec3,
         /// θ in degrees, 0 ..= 180.
+        #[serde(deserialize_with = "limits::de::half_angle_deg")]
         half_angle_deg: f32,
-        /// The falloff exponent e ≥ 0.
-        #[serde(default)]
+        /// The falloff exponent e, 0 ..= 10⁷.
+        #[serde(default, deserialize_with = "limits::de::exponent")]
         exponent: f32,
         /// Where the smooth edge starts, degrees, 0 ..= θ; `None` is a hard edge.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "limits::de::inner_deg")]
         inner_deg: Option<f32>,
+        #[serde(deserialize_with = "limits::de::color")]
         color: Vec3,
     },
 }
@@ -196,11 +213,12 @@ impl Light {
         }
     }
 
-    /// Checks that every number is finite, the colour ≥ 0 and a direction unit.
+    /// Checks the ranges of [`super::limits`]: the colour, the position,
+    /// a unit direction, a spot's angles and exponent.
     pub fn validate(&self) -> Result<(), String> {
         let c = self.color();
-        if !(c.is_finite() && c.min_element() >= 0.0) {
-            return Err(format!("light colour must be finite and ≥ 0, got {c}"));
+        if !is_color(c) {
+            return Err(format!("light colour must be {COLOR_RANGE}, got {c}"));
         }
         match *self {
             Light::Directional { direction, .. } => {
@@ -211,8 +229,10 @@ impl Light {
                 }
             }
             Light::Point { position, .. } => {
-                if !position.is_finite() {
-                    return Err(format!("light position must be finite, got {position}"));
+                if !is_position(position) {
+                    return Err(format!(
+                        "light position must be {POSITION_RANGE}, got {position}"
+                    ));
                 }
             }
             Light::Spot {
@@ -223,24 +243,26 @@ impl Light {
                 inner_deg,
                 ..
             } => {
-                if !position.is_finite() {
-                    return Err(format!("spot position must be finite, got {position}"));
+                if !is_position(position) {
+                    return Err(format!(
+                        "spot position must be {POSITION_RANGE}, got {position}"
+                    ));
                 }
                 if !direction.is_finite() || (direction.length() - 1.0).abs() > 1e-5 {
                     return Err(format!("spot axis must be a unit vector, got {direction}"));
                 }
-                if !(0.0..=180.0).contains(&half_angle_deg) {
+                if !is_cone_angle(half_angle_deg) {
                     return Err(format!(
                         "spot half-angle must be in 0 ..= 180 degrees, got {half_angle_deg}"
                     ));
                 }
-                if !(0.0..=super::MAX_SHININESS).contains(&exponent) {
+                if !is_exponent(exponent) {
                     return Err(format!(
                         "spot exponent must be in 0 ..= 1e7, got {exponent}"
                     ));
                 }
                 if let Some(inner) = inner_deg
-                    && !(0.0..=half_angle_deg).contains(&inner)
+                    && !(is_cone_angle(inner) && inner <= half_angle_deg)
                 {
                     return Err(format!(
                         "spot inner half-angle must be in 0 ..= {half_angle_deg} degrees, got {inner}"

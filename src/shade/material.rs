@@ -1,29 +1,38 @@
 //! The material of the lecture's shader: `Ka`, `Kd`, `Ks`, `shininessVal`
 //! and the three material colours.
 
+use super::limits::{self, COEFFICIENT_RANGE, COLOR_RANGE, is_coefficient, is_color, is_exponent};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
 /// Reflection coefficients and colours, as uniforms in the lecture's shader.
 ///
-/// Invariants (checked by [`Material::validate`]): every number finite,
-/// coefficients and colour channels ≥ 0, shininess in [0, 10⁷].
+/// Invariants (checked by [`Material::validate`], and while a lesson file is
+/// read): coefficients in [0, 10⁷] ([`super::MAX_COEFFICIENT`]), colour
+/// channels in [0, 10⁶] ([`super::MAX_COLOR`]), shininess in [0, 10⁷].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Material {
     /// Ambient reflection coefficient ka.
+    #[serde(deserialize_with = "limits::de::ka")]
     pub ka: f32,
     /// Diffuse reflection coefficient kd.
+    #[serde(deserialize_with = "limits::de::kd")]
     pub kd: f32,
     /// Specular reflection coefficient ks.
+    #[serde(deserialize_with = "limits::de::ks")]
     pub ks: f32,
     /// Specular exponent n: larger is a narrower, shinier highlight.
+    #[serde(deserialize_with = "limits::de::shininess")]
     pub shininess: f32,
     /// `ambientColor`, linear RGB.
+    #[serde(deserialize_with = "limits::de::ambient_color")]
     pub ambient_color: Vec3,
     /// `diffuseColor`, linear RGB.
+    #[serde(deserialize_with = "limits::de::diffuse_color")]
     pub diffuse_color: Vec3,
     /// `specularColor`, linear RGB.
+    #[serde(deserialize_with = "limits::de::specular_color")]
     pub specular_color: Vec3,
 }
 
@@ -48,11 +57,11 @@ impl Material {
     /// Checks the invariants; the error names the offending field.
     pub fn validate(&self) -> Result<(), String> {
         for (name, v) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be a finite number ≥ 0, got {v}"));
+            if !is_coefficient(v) {
+                return Err(format!("{name} must be {COEFFICIENT_RANGE}, got {v}"));
             }
         }
-        if !(self.shininess.is_finite() && (0.0..=MAX_SHININESS).contains(&self.shininess)) {
+        if !is_exponent(self.shininess) {
             return Err(format!(
                 "shininess must be in [0, 1e7], got {}",
                 self.shininess
@@ -63,8 +72,8 @@ impl Material {
             ("diffuse_color", self.diffuse_color),
             ("specular_color", self.specular_color),
         ] {
-            if !(c.is_finite() && c.min_element() >= 0.0) {
-                return Err(format!("{name} channels must be finite and ≥ 0, got {c}"));
+            if !is_color(c) {
+                return Err(format!("{name} must be {COLOR_RANGE}, got {c}"));
             }
         }
         Ok(())
