@@ -301,6 +301,75 @@ fn segment_roots(f: impl Fn(f64) -> f64, lo: f64, hi: f64, out: &mut Vec<f64>) {
     }
 }
 
+/// The heights in [y0, y1] where the curve {f = 0} has a horizontal tangent
+/// inside the pixel's columns [x0, x1] (and the disk): there a row starts or
+/// stops crossing it, and the row integral has a √-type singularity that a
+/// y piece must not straddle. For a lobe below n = 1 the kink is almost a
+/// step of the whole specular term, and a straddled tangent cost up to
+/// 3.6e-3 of it (Phong, n = 10⁻³, 24², tests/stress.rs); with these breaks
+/// 2e-5. About 2·10³ evaluations of f per kinked pixel, so only below n = 1.
+///
+/// A row meets the curve where the largest or the smallest value of f along
+/// it changes sign, so the zeros in y of those two (over a grid of `GRID`
+/// points per row, sampled on `ROWS` rows and bisected) are the tangents,
+/// besides the curve's crossings of the pixel's sides (already breaks). The
+/// grid's maximum lies below the true one by at most ½·|f_xx|·(w/2·`GRID`)²,
+/// which moves the break off the tangent by about that over |f_y| (10⁻⁴ of a
+/// pixel or less), where the piece's Gauss–Legendre rule no longer feels the
+/// √. A second tangent in the same pixel, hidden behind the first's extreme,
+/// is not found (a kink curve that winds within one pixel).
+fn tangent_y_breaks(
+    f: impl Fn(f64, f64) -> f64,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    ys: &mut Vec<f64>,
+) {
+    const ROWS: usize = 6;
+    const GRID: usize = 12;
+    // The largest and the smallest f along the row at height y.
+    let extremes = |y: f64| -> Option<[f64; 2]> {
+        let a2 = 1.0 - y * y;
+        if a2.is_nan() || a2 <= 0.0 {
+            return None;
+        }
+        let chord = a2.sqrt();
+        let (lo, hi) = (x0.max(-chord), x1.min(chord));
+        if lo >= hi {
+            return None;
+        }
+        let mut e = [f64::NEG_INFINITY, f64::INFINITY];
+        for k in 0..=GRID {
+            let v = f(lo + (hi - lo) * k as f64 / GRID as f64, y);
+            e = [e[0].max(v), e[1].min(v)];
+        }
+        e.iter().all(|v| v.is_finite()).then_some(e)
+    };
+    let at = |k: usize| y0 + (y1 - y0) * k as f64 / ROWS as f64;
+    for which in 0..2 {
+        let value = |y: f64| extremes(y).map(|e| e[which]);
+        let mut prev = (y0, value(y0));
+        for k in 1..=ROWS {
+            let y = at(k);
+            let v = value(y);
+            if let (Some(va), Some(vb)) = (prev.1, v)
+                && (va > 0.0) != (vb > 0.0)
+            {
+                let (mut a, mut b) = (prev.0, y);
+                for _ in 0..30 {
+                    let m = 0.5 * (a + b);
+                    match value(m) {
+                        Some(vm) if (vm > 0.0) == (va > 0.0) => a = m,
+                        Some(_) => b = m,
+                        None => break,
+                    }
+                }
+                ys.push(0.5 * (a + b));
+            }
+            prev = (y, v);
+        }
+    }
+}
+
 /// Scratch space for breakpoints.
 #[derive(Debug, Default)]
 pub(crate) struct Breaks {
@@ -478,6 +547,15 @@ pub(crate) fn hard_pixel_nodes(
                         };
                         segment_roots(f, y0.max(-yc), y1.min(yc), ys);
                     }
+                }
+                // Below n = 1 the kink is close to a step (see
+                // `tangent_y_breaks`); above, the lobe is continuous there
+                // and the tangent's √ is too weak to be worth the search.
+                if frame.shininess < 1.0 {
+                    let f = |x: f64, y: f64| {
+                        k.value(l, DVec3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt()))
+                    };
+                    tangent_y_breaks(f, (x0, x1), (y0, y1), ys);
                 }
             }
             None => {}

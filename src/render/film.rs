@@ -123,6 +123,26 @@ impl Film {
         out
     }
 
+    /// [`Self::to_srgb8_rgba`] of the radiance times `exposure` (clamped to
+    /// [0, 1] after the scaling, not tone-mapped); exposure 1 is exactly
+    /// [`Self::to_srgb8_rgba`].
+    #[must_use]
+    pub fn to_srgb8_rgba_exposed(&self, exposure: f32) -> Vec<u8> {
+        if exposure == 1.0 {
+            return self.to_srgb8_rgba();
+        }
+        let mut out = Vec::with_capacity(self.pixels.len() * 4);
+        for p in &self.pixels {
+            out.extend_from_slice(&[
+                srgb8(p[0] * exposure),
+                srgb8(p[1] * exposure),
+                srgb8(p[2] * exposure),
+                255,
+            ]);
+        }
+        out
+    }
+
     /// The film as an opaque 8-bit sRGB pixmap, to draw on (labels,
     /// overlays); `None` for an empty film.
     #[must_use]

@@ -3,9 +3,11 @@
 mod adaptive;
 pub mod camera;
 pub mod diagram;
+pub mod export;
 mod film;
 mod frame;
 mod geometry;
+pub mod inspect;
 mod kernel;
 pub mod mesh;
 mod naive;
@@ -22,12 +24,14 @@ pub mod view;
 pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
 pub use geometry::{
     BumpSpec, HIGH_POLY, MAX_SCALE, MeshSpec, NormalMapSpec, NormalTransform, Object, PLANE_Y,
+    is_scale,
 };
+pub use inspect::{Inspection, Inspector, inspect};
 pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
-pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, assets_dir, check_assets};
+pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Surface, assets_dir, check_assets};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
 /// for tests and the command line.

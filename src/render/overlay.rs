@@ -1,59 +1,51 @@
 //! Overlays drawn over a scene's image: the lecture's vectors N, L, V, R and
 //! H at a surface point, for slides (`shadelab render --lesson`).
 
-use super::camera::Ray;
-use super::toolbox::{Maps, Toolbox};
+use super::inspect::{Inspection, inspect};
 use super::{Film, Scene, diagram};
 use glam::{DVec3, Vec3};
 use tiny_skia::{Color, LineCap, Paint, PathBuilder, Stroke, Transform};
 
 /// The vectors at the surface point seen at image point (x, y) of `scene`
 /// (the view's coordinates, each in [−extent, extent]): the point and the
-/// unit N, L (the first light's), V, R = 2(N·L)N − L and H = (L+V)/|L+V|.
-/// `None` where no surface is seen or the scene has no light.
+/// unit N, L (the first light's), V, R = 2(N·L)N − L and H = (L+V)/|L+V|,
+/// as the pixel inspector ([`inspect`]) finds them. `None` where no surface
+/// is seen or the scene has no light.
 #[must_use]
 pub fn vectors_at(scene: &Scene, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3); 5])> {
-    let maps = Maps::load(scene).unwrap_or_default();
-    probe(&Toolbox::new(scene, &maps), x, y)
+    let ins = inspect(scene, x, y)?;
+    let vectors = first_light_arrows(&ins)?.map(|a| (a.label, a.dir));
+    Some((ins.point, vectors))
 }
 
-/// The vectors at image point (x, y) as `tb` sees them.
-fn probe(tb: &Toolbox<'_>, x: f64, y: f64) -> Option<(DVec3, [(char, Vec3); 5])> {
-    let scene = tb.scene();
-    let ray: Ray = tb.frame().ray(x, y);
-    let hit = tb.trace(&ray)?;
-    let sample = scene.lights.first()?.sample(hit.p.as_vec3())?;
-    let (n, l, v) = (hit.n.normalize_or_zero(), sample.wi, hit.v);
-    let r = (2.0 * n.dot(l) * n - l).normalize_or_zero();
-    let h = (l + v).normalize_or_zero();
-    Some((hit.p, [('N', n), ('L', l), ('V', v), ('R', r), ('H', h)]))
+/// N, L, V, R and H of the first light, in that order.
+fn first_light_arrows(ins: &Inspection) -> Option<[super::inspect::Arrow; 5]> {
+    let get = |c: char| ins.arrow(c, 0).copied();
+    ins.lights.first()?;
+    Some([get('N')?, get('L')?, get('V')?, get('R')?, get('H')?])
 }
 
 /// Draws the vectors at image point (x, y) as labelled arrows over `film`
 /// (rendered from `scene` at its size). Nothing is drawn where no surface
 /// is seen.
 pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<(), String> {
-    let maps = Maps::load(scene).unwrap_or_default();
-    let tb = Toolbox::new(scene, &maps);
-    let Some((p, vectors)) = probe(&tb, x, y) else {
+    let Some(ins) = inspect(scene, x, y) else {
+        return Ok(());
+    };
+    let Some(arrows) = first_light_arrows(&ins) else {
         return Ok(());
     };
     let (w, h) = (film.width(), film.height());
-    let frame = *tb.frame();
-    let to_px = |q: DVec3| {
-        frame.project(q).map(|pr| {
-            let px = (pr.x + frame.extent) / (2.0 * frame.extent) * w as f64;
-            let py = (frame.extent - pr.y) / (2.0 * frame.extent) * h as f64;
-            (px as f32, py as f32)
-        })
+    let extent = ins.extent;
+    let to_px = |(vx, vy): (f64, f64)| {
+        let px = (vx + extent) / (2.0 * extent) * w as f64;
+        let py = (extent - vy) / (2.0 * extent) * h as f64;
+        (px as f32, py as f32)
     };
     let mut pixmap = film.to_pixmap().ok_or("an empty image")?;
-    let Some(origin) = to_px(p) else {
-        return Ok(());
-    };
-    let len = 0.45 * f64::from(scene.camera.extent);
+    let origin = to_px(ins.at);
     let unit = (w.min(h) as f32 / 256.0).max(1.0);
-    for (label, d, rgb) in vectors
+    for (label, tip, rgb) in arrows
         .iter()
         .zip([
             [0.95, 0.95, 0.95],
@@ -62,9 +54,9 @@ pub fn draw_vectors(film: &mut Film, scene: &Scene, x: f64, y: f64) -> Result<()
             [1.0, 0.35, 0.35],
             [0.4, 0.9, 0.45],
         ])
-        .map(|((c, d), rgb)| (*c, *d, rgb))
+        .map(|(a, rgb)| (a.label, a.tip, rgb))
     {
-        let Some(tip) = to_px(p + d.as_dvec3() * len) else {
+        let Some(tip) = tip.map(to_px) else {
             continue;
         };
         let color = Color::from_rgba(rgb[0], rgb[1], rgb[2], 1.0).unwrap_or(Color::WHITE);

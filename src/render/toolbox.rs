@@ -19,8 +19,8 @@ use super::texture::{
     AlbedoTexture, Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame, sphere_uv,
 };
 use super::{Film, PixelMode, RenderSettings, RenderStats, Scene};
-use crate::shade::brdf::BrdfInput;
-use crate::shade::{HalfVector, Light, Material, Model, light_factors, seasons};
+use crate::shade::brdf::{BrdfInput, BrdfValue};
+use crate::shade::{HalfVector, Light, LightSample, Material, Model, light_factors, seasons};
 use glam::{DVec3, Mat3, Vec3};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -62,13 +62,87 @@ pub struct Hit {
     pub surface: Surface,
 }
 
-/// The surfaces the toolbox draws.
+/// The surfaces a scene shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Surface {
-    /// The object; `u` on the unit sphere is kept by [`Hit`] users that need
-    /// texture coordinates.
+    /// The object: the sphere, ellipsoid or mesh.
     Object,
+    /// The ground plane y = −1.
     Plane,
+}
+
+/// Receives the terms of [`Toolbox::shade_with`]'s sum as they are added.
+/// The renderer passes `()`, which keeps nothing and costs nothing; the pixel
+/// inspector keeps them to show the lecture's equation with its numbers.
+pub(crate) trait ShadeVisitor {
+    /// Also work out the factors (and the shadow test) of lights that
+    /// deliver nothing, and each light's diffuse and specular parts: what
+    /// an inspector shows, and the renderer need not compute.
+    const DETAIL: bool = false;
+    /// The surface's material and model at the hit, and the ambient term
+    /// ka·Ia·ambient colour that starts the sum.
+    fn surface(&mut self, _material: &Material, _model: Model, _ambient: Vec3) {}
+    /// One light's term, in the scene's order; every light is reported.
+    fn light(&mut self, _term: &LightTerm) {}
+}
+
+impl ShadeVisitor for () {}
+
+/// One light's share of Lo at a hit, as [`Toolbox::shade_with`] adds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LightTerm {
+    /// Which of the scene's lights.
+    pub index: usize,
+    /// What the light sends toward the point (its colour times the spot's
+    /// cone factor, L, the distance); `None` at the light's own position.
+    pub sample: Option<LightSample>,
+    /// The 1/d² falloff where the scene attenuates this light, else 1.
+    pub attenuation: f32,
+    /// The plane point lies in the object's shadow.
+    pub shadowed: bool,
+    /// E, the radiance arriving: the sample's, attenuated; 0 when shadowed.
+    pub radiance: Vec3,
+    /// The reflection's factors.
+    pub factors: Factors,
+    /// With [`ShadeVisitor::DETAIL`]: the diffuse part, per channel
+    /// (E·kd·max(0, N·L)·diffuse colour, or E·cos θ·f_d·diffuse colour).
+    pub diffuse: Vec3,
+    /// With [`ShadeVisitor::DETAIL`]: the specular part, per channel
+    /// (E·ks·spec·specular colour, or E·cos θ·f_s·specular colour). The sum
+    /// adds E·(diffuse + specular) in one expression, so these two add up to
+    /// the light's term to within a rounding.
+    pub specular: Vec3,
+}
+
+/// The factors of one light's term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Factors {
+    /// Not computed: nothing arrives (and no detail was asked for), or the
+    /// point is at the light.
+    None,
+    /// The lecture's models: max(0, N·L) and the gated specular factor
+    /// (R·V)^n or (N·H)^n, from [`light_factors`].
+    Lecture { diffuse: f32, specular: f32 },
+    /// A BRDF: cos θ = N·L and f, which is not evaluated (zero) where
+    /// cos θ ≤ 0.
+    Brdf { cos: f32, f: BrdfValue },
+}
+
+/// What the centre renderer sees through one image point: the hit it shades
+/// and, for a Gouraud mesh, the three vertices whose colours it
+/// interpolates instead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Probe {
+    pub hit: Hit,
+    pub gouraud: Option<GouraudCorners>,
+}
+
+/// The corners of the Gouraud triangle under a point: their hits (which the
+/// renderer shades once per vertex) and the point's barycentric weights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GouraudCorners {
+    pub hits: [Hit; 3],
+    pub weights: DVec3,
 }
 
 /// A prepared frame: the scene with its per-frame constants.
@@ -304,13 +378,12 @@ impl<'a> Toolbox<'a> {
         }
     }
 
-    /// Lo at a hit: the lecture's sum, ambient + Σ lights (diffuse + specular),
-    /// with spot cones, 1/d² attenuation and the plane's shadow.
-    pub(crate) fn shade(&self, hit: &Hit) -> Vec3 {
+    /// The material and model that shade a hit: the scene's (tinted by the
+    /// Earth's graticule or an albedo texture where the object has one), or
+    /// the plane's matte grey under Lambert.
+    pub(crate) fn surface_material(&self, hit: &Hit) -> (Material, Model) {
         let scene = self.scene;
-        // The Earth's graticule and an albedo texture tint the material.
-        let mut textured;
-        let (m, model) = match hit.surface {
+        match hit.surface {
             Surface::Object if self.earth.is_some() || self.maps.texture.is_some() => {
                 let mut albedo = Vec3::ONE;
                 if let Some(earth) = &self.earth {
@@ -319,32 +392,80 @@ impl<'a> Toolbox<'a> {
                 if let Some(tex) = &self.maps.texture {
                     albedo *= tex.sample(sphere_uv(hit.u.as_vec3()));
                 }
-                textured = scene.material;
+                let mut textured = scene.material;
                 textured.ambient_color *= albedo;
                 textured.diffuse_color *= albedo;
-                (&textured, scene.model)
+                (textured, scene.model)
             }
-            Surface::Object => (&scene.material, scene.model),
-            Surface::Plane => (&PLANE_MATERIAL, Model::Lambert),
-        };
+            Surface::Object => (scene.material, scene.model),
+            Surface::Plane => (PLANE_MATERIAL, Model::Lambert),
+        }
+    }
+
+    /// Lo at a hit: the lecture's sum, ambient + Σ lights (diffuse + specular),
+    /// with spot cones, 1/d² attenuation and the plane's shadow.
+    #[inline]
+    pub(crate) fn shade(&self, hit: &Hit) -> Vec3 {
+        self.shade_with(hit, &mut ())
+    }
+
+    /// [`Toolbox::shade`], telling `visit` every term of the sum as it is
+    /// added: the one shading function of the toolbox, which the renderer
+    /// calls with the empty visitor `()` and the pixel inspector with one
+    /// that keeps the terms. The sum returned is the renderer's, bit for bit,
+    /// whatever the visitor.
+    pub(crate) fn shade_with<V: ShadeVisitor>(&self, hit: &Hit, visit: &mut V) -> Vec3 {
+        let scene = self.scene;
+        let (m, model) = self.surface_material(hit);
         let p = hit.p.as_vec3();
         let mut lo = m.ka * scene.ambient_light * m.ambient_color;
-        for light in &scene.lights {
+        visit.surface(&m, model, lo);
+        for (index, light) in scene.lights.iter().enumerate() {
+            let mut term = LightTerm {
+                index,
+                sample: None,
+                attenuation: 1.0,
+                shadowed: false,
+                radiance: Vec3::ZERO,
+                factors: Factors::None,
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ZERO,
+            };
             let Some(sample) = light.sample(p) else {
+                visit.light(&term);
                 continue;
             };
-            let mut e = sample.radiance;
-            if e == Vec3::ZERO || self.shadowed(hit, sample.wi, sample.distance) {
+            term.sample = Some(sample);
+            // 1. What arrives: nothing outside a spot's cone or in the shadow.
+            let lit = sample.radiance != Vec3::ZERO;
+            term.shadowed = (lit || V::DETAIL) && self.shadowed(hit, sample.wi, sample.distance);
+            let arrives = lit && !term.shadowed;
+            if !(arrives || V::DETAIL) {
+                visit.light(&term);
                 continue;
             }
+            let mut e = if arrives { sample.radiance } else { Vec3::ZERO };
             if scene.attenuation && !matches!(light, Light::Directional { .. }) {
-                e /= (sample.distance * sample.distance).max(f32::MIN_POSITIVE);
+                // A light closer than MIN_LIGHT_DISTANCE counts as that close:
+                // 1/d² ≤ 10¹², so with the colours and coefficients in range
+                // the sum stays finite (see `shade::limits`).
+                let d_min = crate::shade::MIN_LIGHT_DISTANCE;
+                let d2 = (sample.distance * sample.distance).max(d_min * d_min);
+                e /= d2;
+                term.attenuation = 1.0 / d2;
             }
+            term.radiance = e;
+            // 2. The reflection: a BRDF on the object, else the lecture's model.
             match (hit.surface, &scene.brdf) {
                 (Surface::Object, Some(brdf)) => {
                     // The physically based models: f·E·max(0, N·L).
                     let cos = hit.n.dot(sample.wi);
                     if cos <= 0.0 {
+                        term.factors = Factors::Brdf {
+                            cos,
+                            f: BrdfValue::ZERO,
+                        };
+                        visit.light(&term);
                         continue;
                     }
                     let (tangent, _, _) = shading_frame(hit.u.as_vec3(), hit.n);
@@ -354,16 +475,108 @@ impl<'a> Toolbox<'a> {
                         wo: hit.v,
                         tangent,
                     });
-                    lo += e * cos * (f.diffuse * m.diffuse_color + f.specular * m.specular_color);
+                    term.factors = Factors::Brdf { cos, f };
+                    if V::DETAIL {
+                        term.diffuse = e * cos * (f.diffuse * m.diffuse_color);
+                        term.specular = e * cos * (f.specular * m.specular_color);
+                    }
+                    if arrives {
+                        lo +=
+                            e * cos * (f.diffuse * m.diffuse_color + f.specular * m.specular_color);
+                    }
                 }
                 _ => {
                     let hv = HalfVector::new_f32(sample.wi, hit.v);
                     let (d, s) = light_factors(model, m.shininess, hit.n, sample.wi, &hv);
-                    lo += e * (m.kd * d * m.diffuse_color + m.ks * s * m.specular_color);
+                    term.factors = Factors::Lecture {
+                        diffuse: d,
+                        specular: s,
+                    };
+                    if V::DETAIL {
+                        term.diffuse = e * (m.kd * d * m.diffuse_color);
+                        term.specular = e * (m.ks * s * m.specular_color);
+                    }
+                    if arrives {
+                        lo += e * (m.kd * d * m.diffuse_color + m.ks * s * m.specular_color);
+                    }
                 }
             }
+            visit.light(&term);
         }
         lo
+    }
+
+    /// What the centre renderer sees through image-plane point (x, y): the
+    /// exact surface's hit as [`Toolbox::radiance_at`] traces it, or on a
+    /// mesh the nearest front-facing triangle's, its position and normal
+    /// interpolated as the rasteriser interpolates a fragment's (the ray's
+    /// barycentrics are the perspective-correct ones), depth-tested against
+    /// the plane as `render_mesh` does.
+    pub(crate) fn probe(&self, x: f64, y: f64) -> Option<Probe> {
+        let ray = self.frame.ray(x, y);
+        let Some(mesh) = &self.maps.mesh else {
+            return self.trace(&ray).map(|hit| Probe { hit, gouraud: None });
+        };
+        let spec = self.scene.object.mesh.as_ref();
+        let shading = spec.map_or(Shading::Phong, |m| m.shading);
+        let renormalize = spec.is_none_or(|m| m.renormalize);
+        let mut nearest: Option<(f64, usize, DVec3, Vec3)> = None;
+        for t in 0..mesh.triangles.len() {
+            let (Some(tri), Some(face)) = (mesh.triangle_positions(t), mesh.face_normal(t)) else {
+                continue;
+            };
+            // The renderer culls back faces; ties keep the earlier triangle.
+            let facing = face.dot(ray.dir);
+            if facing.is_nan() || facing >= 0.0 {
+                continue;
+            }
+            if let Some((d, u, v)) = hit_triangle_bary(&ray, tri)
+                && nearest.is_none_or(|(best, ..)| d < best)
+            {
+                nearest = Some((d, t, DVec3::new(1.0 - u - v, u, v), face.as_vec3()));
+            }
+        }
+        let plane = if self.scene.plane {
+            hit_plane(&ray).filter(|&t| self.frame.project(ray.at(t)).is_some())
+        } else {
+            None
+        };
+        let (_, tri, beta, flat) = match (nearest, plane) {
+            (Some(m), p) if p.is_none_or(|tp| m.0 <= tp) => m,
+            (_, Some(tp)) => {
+                return Some(Probe {
+                    hit: self.plane_hit(&ray, tp),
+                    gouraud: None,
+                });
+            }
+            _ => return None,
+        };
+        let [a, b, c] = mesh.triangles[tri].map(|k| k as usize);
+        let world = |k: usize| mesh.positions[k].as_dvec3();
+        let position = world(a) * beta.x + world(b) * beta.y + world(c) * beta.z;
+        let lerp = |v: &[Vec3]| {
+            (v[a].as_dvec3() * beta.x + v[b].as_dvec3() * beta.y + v[c].as_dvec3() * beta.z)
+                .as_vec3()
+        };
+        let normal = match shading {
+            Shading::Flat => flat,
+            Shading::Gouraud | Shading::Phong => {
+                let n = lerp(&mesh.normals);
+                if renormalize {
+                    n.try_normalize().unwrap_or(flat)
+                } else {
+                    n
+                }
+            }
+        };
+        let gouraud = (shading == Shading::Gouraud).then(|| GouraudCorners {
+            hits: [a, b, c].map(|k| self.mesh_hit(world(k), mesh.normals[k])),
+            weights: beta,
+        });
+        Some(Probe {
+            hit: self.mesh_hit(position, normal),
+            gouraud,
+        })
     }
 
     /// Lo seen through image-plane point (x, y).
@@ -414,7 +627,13 @@ const SHADOW_TRIANGLES: usize = 64;
 
 /// The ray parameter t > 0 where `ray` meets triangle `tri` (Möller &
 /// Trumbore 1997), if it does.
-fn hit_triangle(ray: &Ray, [a, b, c]: [DVec3; 3]) -> Option<f64> {
+fn hit_triangle(ray: &Ray, tri: [DVec3; 3]) -> Option<f64> {
+    hit_triangle_bary(ray, tri).map(|(t, _, _)| t)
+}
+
+/// [`hit_triangle`] with the hit's barycentric weights of the second and
+/// third corners (the first's is 1 − u − v).
+fn hit_triangle_bary(ray: &Ray, [a, b, c]: [DVec3; 3]) -> Option<(f64, f64, f64)> {
     let (e1, e2) = (b - a, c - a);
     let p = ray.dir.cross(e2);
     let det = e1.dot(p);
@@ -426,7 +645,7 @@ fn hit_triangle(ray: &Ray, [a, b, c]: [DVec3; 3]) -> Option<f64> {
     let q = s.cross(e1);
     let v = ray.dir.dot(q) / det;
     let t = e2.dot(q) / det;
-    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-9).then_some(t)
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-9).then_some((t, u, v))
 }
 
 /// Sub-samples per pixel side for meshes in aa mode.

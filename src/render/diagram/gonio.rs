@@ -7,7 +7,7 @@
 //! surface gives a semicircle (the same radiance everywhere); a glossy one
 //! adds a lobe around the mirror direction.
 
-use super::text::{HAlign, VAlign};
+use super::text::{HAlign, Markup, VAlign};
 use super::{
     ACCENTS, Canvas, DiagramError, GRID, INK, LABEL, LIGHT, MUTED, Pt, SMALL, TITLE, check_range,
     format_deg, polar,
@@ -204,20 +204,23 @@ pub fn gonio(params: &GonioParams<'_>, width: u32, height: u32) -> Result<Pixmap
     c.dot(origin, 3.0 * c.u, INK.c());
 
     // 7. Title and what the radius means.
-    c.plain(
+    let title = c.plain(
         model_name,
         TITLE,
         INK.c(),
         (side, 10.0 * c.u),
         (HAlign::Left, VAlign::Top),
     );
-    c.text(
-        "radius: reflected radiance L_o(θ_o)",
-        SMALL,
-        MUTED.c(),
-        (c.w - side, 13.0 * c.u),
-        (HAlign::Right, VAlign::Top),
-    );
+    // Right of the title where both fit (with a gap of 8 units), else
+    // under it: a narrow diagram beside the lab's picture has no room.
+    let legend = "radius: reflected radiance L_o(θ_o)";
+    let legend_w = c.measure(legend, SMALL, Markup::Rich).width();
+    let at = if title.x1 + 8.0 * c.u + legend_w <= c.w - side {
+        (c.w - side, 13.0 * c.u)
+    } else {
+        (c.w - side, title.y1 + 2.0 * c.u)
+    };
+    c.text(legend, SMALL, MUTED.c(), at, (HAlign::Right, VAlign::Top));
     Ok(c.finish())
 }
 
