@@ -4,10 +4,11 @@
 use super::load::{LessonError, parse};
 use super::params;
 use super::schema::{
-    Answer, FORMAT_VERSION, Figure, Generator, LABELS, Lesson, Overlay, Question, Step, Tolerance,
+    Answer, Control, FORMAT_VERSION, Figure, Generator, LABELS, Lesson, Overlay, Question, Step,
+    Tolerance,
 };
 use crate::render::mesh::MeshKind;
-use crate::render::slides::{self, DiagramRequest};
+use crate::render::slides::{self, DiagramKind, DiagramRequest};
 use crate::render::{HIGH_POLY, Scene};
 use crate::shade::Light;
 use std::collections::HashSet;
@@ -499,8 +500,45 @@ pub fn check_lesson(lesson: &Lesson, file: &str, assets: &Assets) -> Vec<LessonE
                 params,
                 overlays,
                 hidden,
+                controls,
+                beside,
                 ..
             } => {
+                let mut seen_controls = HashSet::new();
+                for &c in controls {
+                    let name = c.name();
+                    if !seen_controls.insert(c) {
+                        at(s, format!("controls {name}: listed twice"));
+                    }
+                    match c {
+                        Control::Model if scene.brdf.is_some() => at(
+                            s,
+                            format!(
+                                "controls {name}: the scene uses a BRDF, not the lecture's models"
+                            ),
+                        ),
+                        Control::Shading if scene.object.mesh.is_none() => at(
+                            s,
+                            format!("controls {name}: expected a scene with a mesh (object.mesh)"),
+                        ),
+                        _ => {}
+                    }
+                }
+                match beside {
+                    None | Some(DiagramKind::Gonio | DiagramKind::Lobes) => {}
+                    Some(DiagramKind::Insolation) if scene.object.earth_day.is_none() => at(
+                        s,
+                        "beside Insolation: expected a scene with object.earth_day (the day it plots)"
+                            .into(),
+                    ),
+                    Some(DiagramKind::Insolation) => {}
+                    Some(k) => at(
+                        s,
+                        format!(
+                            "beside {k:?}: expected Gonio, Lobes or Insolation (the diagrams drawn from a live scene)"
+                        ),
+                    ),
+                }
                 let mut seen_hidden = HashSet::new();
                 for &k in hidden {
                     if !seen_hidden.insert(k) {
@@ -553,7 +591,11 @@ pub fn check_lesson(lesson: &Lesson, file: &str, assets: &Assets) -> Vec<LessonE
                                 ),
                             );
                         }
-                        Some(_) => {}
+                        Some(_) => {
+                            if let Some(problem) = slider_leaves_range(scene, p) {
+                                at(s, format!("param {name}: {problem}"));
+                            }
+                        }
                     }
                 }
                 for Overlay::Vectors { x, y } in overlays {
@@ -643,6 +685,24 @@ pub fn check_lesson(lesson: &Lesson, file: &str, assets: &Assets) -> Vec<LessonE
         }
     }
     errors
+}
+
+/// Whether a slider can drive its value out of the range the renderer
+/// accepts (a shininess slider up to 1e8, a scale slider down to 0, a spot
+/// angle past 180°): each end of a finite range, set into a copy of a valid
+/// scene, must leave it valid. Every parameter's valid set is an interval,
+/// so the two ends stand for the whole slider.
+fn slider_leaves_range(scene: &Scene, p: &super::schema::Param) -> Option<String> {
+    if !(p.min.is_finite() && p.max.is_finite() && p.min < p.max) || scene.validate().is_err() {
+        return None;
+    }
+    [p.min, p.max].into_iter().find_map(|end| {
+        let mut s = scene.clone();
+        params::set(&mut s, p.param, end);
+        s.validate()
+            .err()
+            .map(|e| format!("the slider reaches {end}, outside the value's range: {e}"))
+    })
 }
 
 /// A question's own problems (not its figures').
@@ -748,8 +808,10 @@ fn generator_problems(g: &Generator) -> Vec<String> {
         if set.is_empty() {
             out.push(format!("{name}: expected at least one value"));
         }
-        if set.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-            out.push(format!("{name}: expected finite values ≥ 0, got {set:?}"));
+        if !set.iter().all(|&v| crate::shade::limits::is_coefficient(v)) {
+            out.push(format!(
+                "{name}: expected finite values from 0 to 1e7, got {set:?}"
+            ));
         }
     }
     if !(2..=LABELS.len()).contains(choices) {

@@ -30,6 +30,44 @@ pub fn render_figure(
     }
 }
 
+/// The diagram a scene step draws beside its picture, from the scene as
+/// the student has set it: `Gonio`, the lobe of its material with the first
+/// light at the angle it makes with the surface point facing the viewer
+/// (clamped below 90°); `Lobes`, cos^n for its shininess; `Insolation`, its
+/// day. Other kinds are drawn with their defaults.
+#[must_use]
+pub fn beside_figure(kind: slides::DiagramKind, scene: &Scene) -> Figure {
+    use slides::DiagramKind;
+    let mut diagram = slides::DiagramRequest {
+        kind,
+        ..slides::DiagramRequest::default()
+    };
+    match kind {
+        DiagramKind::Gonio => {
+            let facing = scene.camera.frame(1.0).back;
+            if let Some(l) = scene
+                .lights
+                .first()
+                .and_then(|l| l.sample(facing.as_vec3()))
+            {
+                let cos = facing.dot(l.wi.as_dvec3()).clamp(-1.0, 1.0);
+                diagram.theta_i_deg = cos.acos().to_degrees().min(89.5);
+            }
+        }
+        DiagramKind::Lobes => diagram.exponents = vec![f64::from(scene.material.shininess)],
+        DiagramKind::Insolation => {
+            if let Some(d) = scene.object.earth_day {
+                diagram.days = vec![d];
+            }
+        }
+        _ => {}
+    }
+    Figure::Diagram {
+        diagram,
+        scene: Some(scene.clone()),
+    }
+}
+
 /// A choice's figure with any diagram title left out unless the lesson
 /// gives one: a gonio diagram's default title names its model, which would
 /// give the answer away.

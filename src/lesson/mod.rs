@@ -4,6 +4,7 @@
 mod check;
 mod course;
 mod figures;
+pub mod glsl;
 mod hash;
 mod load;
 pub mod params;
@@ -14,7 +15,7 @@ pub use check::{
     lesson_files, load_course, load_course_as, load_dir, load_embedded, load_files, locate_assets,
 };
 pub use course::{ASSET_FILES, LESSON_FILES, embedded_asset};
-pub use figures::{render_all, render_figure, step_figures, untitled};
+pub use figures::{beside_figure, render_all, render_figure, step_figures, untitled};
 pub use hash::{lesson_hash, without_answers};
 pub use load::{LessonError, parse};
 pub use schema::*;

@@ -5,7 +5,7 @@
 //! by field reference with a worked example is `docs/LESSONS.md`.
 
 use crate::render::Scene;
-use crate::render::slides::DiagramRequest;
+use crate::render::slides::{DiagramKind, DiagramRequest};
 use serde::{Deserialize, Serialize};
 
 /// The format version this build reads.
@@ -79,6 +79,15 @@ pub enum Step {
         /// Drawn over the image.
         #[serde(default)]
         overlays: Vec<Overlay>,
+        /// Switches offered beside the sliders (terms, model, shading).
+        /// (Not written when empty, so lessons without it keep their hash.)
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        controls: Vec<Control>,
+        /// A diagram drawn beside the picture from the live scene: `Gonio`
+        /// (the lobe of the current material and light), `Lobes` (cos^n
+        /// for the current shininess) or `Insolation` (the current day).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        beside: Option<DiagramKind>,
     },
     /// One of the lecture's diagrams.
     Diagram {
@@ -203,6 +212,29 @@ impl ParamKind {
             ParamKind::Alpha => "alpha",
             ParamKind::AlphaX => "alpha_x",
             ParamKind::AlphaY => "alpha_y",
+        }
+    }
+}
+
+/// A switch a scene step offers beside its sliders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Control {
+    /// The ambient, diffuse and specular terms, each on or off.
+    Terms,
+    /// The lecture's model: Lambert, Phong or Blinn-Phong (not with a BRDF).
+    Model,
+    /// A mesh's shading: flat, Gouraud or Phong (only on a mesh).
+    Shading,
+}
+
+impl Control {
+    /// The RON spelling.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Control::Terms => "Terms",
+            Control::Model => "Model",
+            Control::Shading => "Shading",
         }
     }
 }
@@ -397,6 +429,8 @@ mod tests {
                     }],
                     hidden: vec![],
                     overlays: vec![],
+                    controls: vec![Control::Terms],
+                    beside: Some(DiagramKind::Lobes),
                 },
                 q,
             ],
