@@ -7,10 +7,12 @@
 //! clock is injected, so a scripted sequence of actions gives exactly the
 //! same log lines every time.
 
-use crate::lesson::{self, Course, LABELS, Lesson, OnWrong, Step, params};
+use crate::lesson::{self, Control, Course, LABELS, Lesson, OnWrong, ParamKind, Step, params};
 use crate::log::{AnswerValue, Event, EventKind, Grade as LogGrade, Mode, ParamValue};
 use crate::quiz::{self, Grade, Instance, Response};
 use crate::render::Scene;
+use crate::render::mesh::Shading;
+use crate::shade::Model;
 use std::collections::{BTreeMap, HashMap, HashSet};
 
 /// Where log events go. The lab's recorder syncs each event to disk before
@@ -134,6 +136,25 @@ pub enum LabAction {
     GoToStep(usize),
     /// Change a parameter of the current scene step.
     SetParam(lesson::ParamKind, f32),
+    /// Move the first light to azimuth `az` and elevation `el` (degrees),
+    /// each clamped to the step's range: on a scene step whose lesson lets
+    /// the student change both (dragging on the sphere, Shift+arrows).
+    SetLight {
+        az: f32,
+        el: f32,
+    },
+    /// Switch a term of the Phong model on or off (where the step offers
+    /// [`Control::Terms`]).
+    SetTerm(Term, bool),
+    /// Shade with another of the lecture's models (where the step offers
+    /// [`Control::Model`]).
+    SetModel(Model),
+    /// Shade the mesh flat, Gouraud or Phong (where the step offers
+    /// [`Control::Shading`]).
+    SetShading(Shading),
+    /// Scale the radiance before display (clamped to [`EXPOSURE_RANGE`]);
+    /// at 1 the image is the radiance, clamped to [0, 1], not tone-mapped.
+    SetExposure(f32),
     /// Put the current scene step back to the lesson's values.
     ResetScene,
     /// Pick choice `i` (single answer) or toggle it (multiple).
@@ -150,6 +171,87 @@ pub enum LabAction {
     },
     /// End the session.
     Quit,
+}
+
+/// The exposures [`LabAction::SetExposure`] allows: 1/16 to 16 (four stops
+/// either way).
+pub const EXPOSURE_RANGE: std::ops::RangeInclusive<f32> = 0.0625..=16.0;
+
+/// A term of the Phong model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Term {
+    Ambient,
+    Diffuse,
+    Specular,
+}
+
+impl Term {
+    pub const ALL: [Term; 3] = [Term::Ambient, Term::Diffuse, Term::Specular];
+
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Term::Ambient => "ambient",
+            Term::Diffuse => "diffuse",
+            Term::Specular => "specular",
+        }
+    }
+}
+
+/// Which terms a scene step shows: all of them unless the student switched
+/// some off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Terms {
+    pub ambient: bool,
+    pub diffuse: bool,
+    pub specular: bool,
+}
+
+impl Default for Terms {
+    fn default() -> Self {
+        Self {
+            ambient: true,
+            diffuse: true,
+            specular: true,
+        }
+    }
+}
+
+impl Terms {
+    #[must_use]
+    pub fn get(self, t: Term) -> bool {
+        match t {
+            Term::Ambient => self.ambient,
+            Term::Diffuse => self.diffuse,
+            Term::Specular => self.specular,
+        }
+    }
+
+    fn set(&mut self, t: Term, on: bool) {
+        match t {
+            Term::Ambient => self.ambient = on,
+            Term::Diffuse => self.diffuse = on,
+            Term::Specular => self.specular = on,
+        }
+    }
+
+    /// `scene` with the switched-off terms' colours set to black (which
+    /// removes the term for the lecture's models and for BRDFs alike).
+    #[must_use]
+    pub fn apply(self, scene: &Scene) -> Scene {
+        let mut s = scene.clone();
+        let m = &mut s.material;
+        if !self.ambient {
+            m.ambient_color = glam::Vec3::ZERO;
+        }
+        if !self.diffuse {
+            m.diffuse_color = glam::Vec3::ZERO;
+        }
+        if !self.specular {
+            m.specular_color = glam::Vec3::ZERO;
+        }
+        s
+    }
 }
 
 /// What an action did, for the front end to show.
@@ -201,6 +303,15 @@ pub struct QuestionState {
     pub shown_at: u64,
 }
 
+/// Keeps the entries of the lessons in `moved` (old index → new), under
+/// their new index.
+fn remap<V>(map: &mut HashMap<(usize, usize), V>, moved: &HashMap<usize, usize>) {
+    *map = std::mem::take(map)
+        .into_iter()
+        .filter_map(|((l, s), v)| Some(((*moved.get(&l)?, s), v)))
+        .collect();
+}
+
 /// The lab's course state.
 pub struct CourseLab<R: Recorder, C: Clock> {
     course: Course,
@@ -210,6 +321,10 @@ pub struct CourseLab<R: Recorder, C: Clock> {
     step: usize,
     /// The student's copy of each scene step's scene, by (lesson, step).
     scenes: HashMap<(usize, usize), Scene>,
+    /// The terms switched off, by (lesson, step); absent: all on.
+    terms: HashMap<(usize, usize), Terms>,
+    /// The display's exposure (see [`LabAction::SetExposure`]).
+    exposure: f32,
     questions: HashMap<(usize, usize), QuestionState>,
     hashes: Vec<String>,
     recorder: R,
@@ -218,6 +333,8 @@ pub struct CourseLab<R: Recorder, C: Clock> {
     /// where each lesson reopens (its last step viewed), and what the front
     /// end marks as done. A reset lesson starts afresh.
     earlier: HashMap<String, LessonProgress>,
+    /// The lesson this student last viewed in an earlier session (by id).
+    last_lesson: Option<String>,
 }
 
 impl<R: Recorder, C: Clock> CourseLab<R, C> {
@@ -237,6 +354,11 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             .filter(|e| e.student == student)
             .collect();
         let earlier = progress(&history);
+        let last_lesson = history
+            .iter()
+            .rev()
+            .find(|e| matches!(e.event, EventKind::StepView | EventKind::LessonOpen))
+            .and_then(|e| e.lesson.clone());
         let mut lab = Self {
             course,
             student: student.to_string(),
@@ -244,11 +366,14 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             lesson: 0,
             step: 0,
             scenes: HashMap::new(),
+            terms: HashMap::new(),
+            exposure: 1.0,
             questions: HashMap::new(),
             hashes,
             recorder,
             clock,
             earlier,
+            last_lesson,
         };
         let e = lab.event(EventKind::SessionStart);
         let out = lab.emit(e);
@@ -297,6 +422,109 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         }
     }
 
+    /// The scene to render for the current step: the student's copy with
+    /// the terms they switched off removed. `None` off a scene step.
+    #[must_use]
+    pub fn shown_scene(&self) -> Option<Scene> {
+        let scene = self.current_scene()?;
+        Some(self.terms().apply(scene))
+    }
+
+    /// The current scene step's terms (all on elsewhere).
+    #[must_use]
+    pub fn terms(&self) -> Terms {
+        self.terms
+            .get(&(self.lesson, self.step))
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// The display's exposure: radiance is multiplied by it before it is
+    /// clamped and encoded.
+    #[must_use]
+    pub fn exposure(&self) -> f32 {
+        self.exposure
+    }
+
+    /// Whether the current step lets the student move the light (it
+    /// exposes both its azimuth and elevation).
+    #[must_use]
+    pub fn light_movable(&self) -> bool {
+        match self.current_step() {
+            Step::Scene { params: ps, .. } => [ParamKind::LightAz, ParamKind::LightEl]
+                .iter()
+                .all(|k| ps.iter().any(|p| p.param == *k)),
+            _ => false,
+        }
+    }
+
+    /// Whether the current step offers `control`.
+    #[must_use]
+    pub fn offers(&self, control: Control) -> bool {
+        matches!(self.current_step(), Step::Scene { controls, .. } if controls.contains(&control))
+    }
+
+    /// Replaces the course with a new version of it (an instructor's
+    /// `--watch` saw a lesson file change). The student stays on the same
+    /// lesson (by id) and step, as far as they still exist; what they set
+    /// and answered is kept for every lesson whose content did not change,
+    /// and forgotten for those that did (it may no longer fit). The log is
+    /// not touched: events already written stand.
+    pub fn reload(&mut self, course: Course) {
+        let id = self.current_lesson().id.clone();
+        let old_hashes: HashMap<String, String> = self
+            .course
+            .lessons
+            .iter()
+            .zip(&self.hashes)
+            .map(|(l, h)| (l.id.clone(), h.clone()))
+            .collect();
+        // Where each kept lesson moved to, by old index.
+        let moved: HashMap<usize, usize> = self
+            .course
+            .lessons
+            .iter()
+            .enumerate()
+            .filter_map(|(old, l)| {
+                let new = course.lessons.iter().position(|n| n.id == l.id)?;
+                (old_hashes.get(&l.id) == course.hashes.get(new)).then_some((old, new))
+            })
+            .collect();
+        remap(&mut self.scenes, &moved);
+        remap(&mut self.terms, &moved);
+        remap(&mut self.questions, &moved);
+        self.hashes = course.hashes.clone();
+        self.course = course;
+        self.lesson = self
+            .course
+            .lessons
+            .iter()
+            .position(|l| l.id == id)
+            .unwrap_or(0);
+        let steps = self.current_lesson().steps.len();
+        self.step = self.step.min(steps.saturating_sub(1));
+        // A question step needs its instance (a changed lesson dropped it).
+        if matches!(self.current_step(), Step::Question(_))
+            && !self.questions.contains_key(&(self.lesson, self.step))
+        {
+            let _ = self.view_step();
+        }
+    }
+
+    /// The student's copy of the current scene step's scene (made on the
+    /// first change), with the step's params; `None` off a scene step.
+    fn scene_mut(&mut self) -> Option<(&mut Scene, &[lesson::Param])> {
+        let key = (self.lesson, self.step);
+        let Step::Scene {
+            scene, params: ps, ..
+        } = &self.course.lessons[self.lesson].steps[self.step]
+        else {
+            return None;
+        };
+        let s = self.scenes.entry(key).or_insert_with(|| scene.clone());
+        Some((s, ps))
+    }
+
     /// The current question's state, on a question step.
     #[must_use]
     pub fn current_question(&self) -> Option<&QuestionState> {
@@ -308,6 +536,14 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     #[must_use]
     pub fn earlier_progress(&self) -> &HashMap<String, LessonProgress> {
         &self.earlier
+    }
+
+    /// The lesson (index) this student last viewed in an earlier session,
+    /// if it is still in the course: where the lab reopens.
+    #[must_use]
+    pub fn last_lesson(&self) -> Option<usize> {
+        let id = self.last_lesson.as_ref()?;
+        self.course.lessons.iter().position(|l| &l.id == id)
     }
 
     /// Whether some events could not be saved yet (quitting should warn).
@@ -438,8 +674,86 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 }
                 LabOutcome::Changed
             }
+            LabAction::SetLight { az, el } => {
+                if !(az.is_finite() && el.is_finite() && self.light_movable()) {
+                    return LabOutcome::Unchanged;
+                }
+                let Some((s, ps)) = self.scene_mut() else {
+                    return LabOutcome::Unchanged;
+                };
+                let range = |k: ParamKind| ps.iter().find(|p| p.param == k).map(|p| (p.min, p.max));
+                let (Some((az0, az1)), Some((el0, el1))) =
+                    (range(ParamKind::LightAz), range(ParamKind::LightEl))
+                else {
+                    return LabOutcome::Unchanged;
+                };
+                let (az, el) = (az.clamp(az0, az1), el.clamp(el0, el1));
+                // Az/el → direction → az/el drifts by an ulp or so: a light
+                // already there (to far below what a pixel shows) is unchanged.
+                let close = |k: ParamKind, v: f32| {
+                    params::get(s, k).is_some_and(|now| (now - v).abs() <= 1e-4)
+                };
+                if close(ParamKind::LightEl, el) && close(ParamKind::LightAz, az) {
+                    return LabOutcome::Unchanged;
+                }
+                // Elevation first: at ±90° the azimuth is undefined, and
+                // setting it last keeps the asked-for value.
+                params::set(s, ParamKind::LightEl, el);
+                params::set(s, ParamKind::LightAz, az);
+                LabOutcome::Changed
+            }
+            LabAction::SetTerm(term, on) => {
+                if !self.offers(Control::Terms) {
+                    return LabOutcome::Unchanged;
+                }
+                let t = self.terms.entry((self.lesson, self.step)).or_default();
+                if t.get(term) == on {
+                    return LabOutcome::Unchanged;
+                }
+                t.set(term, on);
+                LabOutcome::Changed
+            }
+            LabAction::SetModel(model) => {
+                if !self.offers(Control::Model) {
+                    return LabOutcome::Unchanged;
+                }
+                match self.scene_mut() {
+                    Some((s, _)) if s.model != model && s.brdf.is_none() => {
+                        s.model = model;
+                        LabOutcome::Changed
+                    }
+                    _ => LabOutcome::Unchanged,
+                }
+            }
+            LabAction::SetShading(shading) => {
+                if !self.offers(Control::Shading) {
+                    return LabOutcome::Unchanged;
+                }
+                match self.scene_mut() {
+                    Some((s, _)) => match &mut s.object.mesh {
+                        Some(m) if m.shading != shading => {
+                            m.shading = shading;
+                            LabOutcome::Changed
+                        }
+                        _ => LabOutcome::Unchanged,
+                    },
+                    None => LabOutcome::Unchanged,
+                }
+            }
+            LabAction::SetExposure(e) => {
+                if !e.is_finite() {
+                    return LabOutcome::Unchanged;
+                }
+                let e = e.clamp(*EXPOSURE_RANGE.start(), *EXPOSURE_RANGE.end());
+                if e == self.exposure {
+                    return LabOutcome::Unchanged;
+                }
+                self.exposure = e;
+                LabOutcome::Changed
+            }
             LabAction::ResetScene => {
-                if self.scenes.remove(&(self.lesson, self.step)).is_some() {
+                let terms = self.terms.remove(&(self.lesson, self.step));
+                if self.scenes.remove(&(self.lesson, self.step)).is_some() || terms.is_some() {
                     LabOutcome::Changed
                 } else {
                     LabOutcome::Unchanged
@@ -488,6 +802,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 self.questions
                     .retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 self.scenes.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
+                self.terms.retain(|&(l, _), _| idx.is_some_and(|i| i != l));
                 match &lesson {
                     Some(id) => {
                         self.earlier.remove(id);

@@ -10,8 +10,8 @@ mod course;
 pub mod identity;
 
 pub use course::{
-    Clock, CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, QuestionState, Recorder,
-    SystemClock, WithHistory, progress,
+    Clock, CourseLab, EXPOSURE_RANGE, Feedback, LabAction, LabOutcome, LessonProgress,
+    QuestionState, Recorder, SystemClock, Term, Terms, WithHistory, progress,
 };
 
 use crate::render::{Film, RenderSettings, Renderer, Scene};
@@ -408,6 +408,58 @@ pub fn normal_under(x: f64, y: f64) -> Option<Vec3> {
     };
     // Normalised in f64 so the f32 direction is unit to the last bit it can be.
     Some(n.try_normalize()?.as_vec3())
+}
+
+/// Where dragging at image-plane point (x, y) of `scene`'s view puts the
+/// light, as (azimuth, elevation) in degrees: along the normal of the unit
+/// sphere at the origin where the point's ray meets it, so the highlight
+/// of a head-on view follows the pointer; off the sphere, along the rim
+/// point nearest the ray (a grazing light). `None` for non-finite input.
+#[must_use]
+pub fn light_toward(scene: &Scene, x: f64, y: f64) -> Option<(f32, f32)> {
+    if !(x.is_finite() && y.is_finite()) {
+        return None;
+    }
+    let frame = scene.camera.frame(1.0);
+    let ray = frame.ray(x, y);
+    // |o + t·d|² = 1 with |d| = 1: t² + 2b·t + c = 0.
+    let b = ray.origin.dot(ray.dir);
+    let c = ray.origin.length_squared() - 1.0;
+    let disc = b * b - c;
+    let n = if disc >= 0.0 {
+        ray.at(-b - disc.sqrt())
+    } else {
+        // The point of the ray nearest the centre, pushed out to the rim.
+        ray.at(-b)
+    };
+    let n = n.try_normalize()?;
+    Some(dir_to_az_el(n.as_vec3()))
+}
+
+/// The light of `scene` moved by (dx, dy) in the image plane, as
+/// (azimuth, elevation) in degrees: its direction's components along the
+/// view's right and up shift, and it stays on its side (in front of or
+/// behind the object), reaching the rim at most. What the arrow keys do, so
+/// that → moves the highlight right in any view. `None` without a light.
+#[must_use]
+pub fn nudge_light(scene: &Scene, dx: f64, dy: f64) -> Option<(f32, f32)> {
+    use crate::lesson::{ParamKind, params};
+    let az = params::get(scene, ParamKind::LightAz)?;
+    let el = params::get(scene, ParamKind::LightEl)?;
+    let l = az_el_to_dir(az, el).as_dvec3();
+    let frame = scene.camera.frame(1.0);
+    let (x, y, z) = (
+        l.dot(frame.right) + dx,
+        l.dot(frame.up) + dy,
+        l.dot(frame.back),
+    );
+    let r2 = x * x + y * y;
+    let d = if r2 >= 1.0 {
+        (frame.right * x + frame.up * y) / r2.sqrt()
+    } else {
+        frame.right * x + frame.up * y + frame.back * (1.0 - r2).sqrt().copysign(z)
+    };
+    Some(dir_to_az_el(d.try_normalize()?.as_vec3()))
 }
 
 fn clamp_finite(what: &'static str, v: f32, range: &RangeInclusive<f32>) -> Result<f32, Rejection> {
