@@ -9,7 +9,10 @@ use egui::{Vec2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use shadelab::app::Recorder;
-use shadelab::gui::{CourseView, LaunchOptions, NUMBER_FIELD_LABEL, STUDENT_FIELD_LABEL};
+use shadelab::gui::{
+    COPY_EQUATION_LABEL, CourseView, EXPOSURE_LABEL, LaunchOptions, NUMBER_FIELD_LABEL,
+    SCENE_IMAGE_LABEL, STUDENT_FIELD_LABEL,
+};
 use shadelab::lesson::{self, Assets, Course, Figure, Step};
 use shadelab::log::{AnswerValue, Event, EventKind, Grade};
 use shadelab::{RenderSettings, Renderer, Scene};
@@ -30,7 +33,11 @@ const LESSON: &str = r#"(
             params: [
                 (param: Ka, min: 0.0, max: 1.0, step: 0.05),
                 (param: Kd, min: 0.0, max: 1.0, step: 0.05),
+                (param: LightAz, min: -180.0, max: 180.0, step: 1.0),
+                (param: LightEl, min: -90.0, max: 90.0, step: 1.0),
             ],
+            controls: [Terms, Model],
+            beside: Lobes,
         ),
         Question(id: "pick", prompt: "Which is right?", answer: Choices(
             choices: [
@@ -130,6 +137,14 @@ fn selection(h: &Harness<'_, CourseView>) -> Vec<usize> {
         .clone()
 }
 
+/// Scrolls the button into view, as a student would, and clicks it.
+fn click_button(h: &mut Harness<'_, CourseView>, label: &str) {
+    h.get_by_role_and_label(Role::Button, label).scroll_to_me();
+    h.run();
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run();
+}
+
 fn press(h: &mut Harness<'_, CourseView>, key: Key) {
     h.key_press(key);
     h.run();
@@ -139,6 +154,17 @@ fn press(h: &mut Harness<'_, CourseView>, key: Key) {
 /// `figure` rendered at the size on screen.
 #[track_caller]
 fn assert_shows(h: &Harness<'_, CourseView>, slot: Option<char>, figure: &Figure) {
+    assert_shows_exposed(h, slot, figure, 1.0);
+}
+
+/// [`assert_shows`] at a display exposure.
+#[track_caller]
+fn assert_shows_exposed(
+    h: &Harness<'_, CourseView>,
+    slot: Option<char>,
+    figure: &Figure,
+    exposure: f32,
+) {
     let shown = h.state().shown_image(slot).expect("a picture is shown");
     assert_eq!(
         shown.figure, figure,
@@ -150,7 +176,7 @@ fn assert_shows(h: &Harness<'_, CourseView>, slot: Option<char>, figure: &Figure
         &mut Renderer::new(),
     )
     .expect("renders");
-    let expected = film.to_srgb8_rgba();
+    let expected = film.to_srgb8_rgba_exposed(exposure);
     let differing = shown
         .rgba
         .chunks_exact(4)
@@ -418,9 +444,7 @@ fn a_slider_changes_the_scene_and_the_picture_is_rendered_again() {
     );
     assert_shows(&h, None, &Figure::Scene(scene));
 
-    h.get_by_role_and_label(Role::Button, "Reset to the lesson's values")
-        .click();
-    h.run();
+    click_button(&mut h, "Reset to the lesson's values");
     let lab = h.state().lab().expect("started");
     assert_eq!(lab.current_scene(), Some(&lesson_scene));
     assert_shows(&h, None, &Figure::Scene(lesson_scene));
@@ -543,4 +567,289 @@ fn reset_asks_for_confirmation_and_is_logged() {
         .collect();
     assert_eq!(resets.len(), 1);
     assert_eq!(resets[0].lesson.as_deref(), Some("tiny"));
+}
+
+/// The lesson's scene of the tiny course's scene step, and the harness there.
+fn at_scene() -> (Harness<'static, CourseView>, SharedLog, Scene) {
+    let (h, log) = started_at(SCENE_STEP);
+    let scene = match h.state().lab().expect("started").current_step() {
+        Step::Scene { scene, .. } => scene.clone(),
+        other => panic!("expected the scene step, got {}", other.kind()),
+    };
+    (h, log, scene)
+}
+
+fn lab_scene(h: &Harness<'_, CourseView>) -> Scene {
+    h.state()
+        .lab()
+        .expect("started")
+        .current_scene()
+        .expect("a scene step")
+        .clone()
+}
+
+fn light_az_el(scene: &Scene) -> (f32, f32) {
+    (
+        lesson::params::get(scene, lesson::ParamKind::LightAz).expect("a light"),
+        lesson::params::get(scene, lesson::ParamKind::LightEl).expect("a light"),
+    )
+}
+
+/// Dragging on the picture moves the light to where the pointer is on the
+/// sphere; while the drag lasts the lab says so, and once it stops the
+/// picture is the full-size render of the new scene.
+#[test]
+fn dragging_on_the_sphere_moves_the_light() {
+    let (mut h, _log, lesson_scene) = at_scene();
+    let rect = h.get_by_label(SCENE_IMAGE_LABEL).rect();
+    let at = |u: f32, v: f32| rect.min + vec2(u * rect.width(), v * rect.height());
+    let start = at(0.5, 0.5);
+    h.hover_at(start);
+    h.drag_at(start);
+    h.run();
+    // Up and to the right: the light follows, to the upper right, in front.
+    let end = at(0.75, 0.3);
+    for k in 1..=6 {
+        let t = k as f32 / 6.0;
+        h.hover_at(start + (end - start) * t);
+        h.run();
+    }
+    assert!(h.state().dragging(), "a drag is under way");
+    h.drop_at(end);
+    h.run();
+    assert!(!h.state().dragging(), "the drag ended");
+    let scene = lab_scene(&h);
+    let extent = f64::from(scene.camera.extent);
+    let x = extent * (2.0 * 0.75 - 1.0);
+    let y = extent * (1.0 - 2.0 * 0.3);
+    let (az, el) = shadelab::app::light_toward(&lesson_scene, x, y).expect("finite");
+    let (got_az, got_el) = light_az_el(&scene);
+    // The pointer's last position to within a pixel of the picture.
+    let pixel_deg = 2.0 * (extent as f32) / rect.width() * 57.3;
+    assert!(
+        (got_az - az).abs() < pixel_deg * 2.0 && (got_el - el).abs() < pixel_deg * 2.0,
+        "light at ({got_az}, {got_el}), pointer says ({az}, {el})"
+    );
+    assert!(
+        got_az > 0.0 && got_az < 90.0,
+        "upper right: azimuth {got_az}"
+    );
+    assert!(got_el > 0.0, "in front: elevation {got_el}");
+    assert_shows(&h, None, &Figure::Scene(scene));
+}
+
+/// Shift+arrow keys move the light as a drag would, by a fixed step.
+#[test]
+fn shift_arrows_move_the_light() {
+    let (mut h, _log, lesson_scene) = at_scene();
+    h.key_press_modifiers(egui::Modifiers::SHIFT, Key::ArrowRight);
+    h.run();
+    let scene = lab_scene(&h);
+    let (az, el) = shadelab::app::nudge_light(&lesson_scene, shadelab::gui::KEY_LIGHT_STEP, 0.0)
+        .expect("a light");
+    let (got_az, got_el) = light_az_el(&scene);
+    assert!(
+        (got_az - az).abs() < 0.01 && (got_el - el).abs() < 0.01,
+        "light at ({got_az}, {got_el}), expected ({az}, {el})"
+    );
+    assert_ne!(light_az_el(&lesson_scene), (got_az, got_el), "it moved");
+    assert_eq!(position(&h), (0, SCENE_STEP), "Shift+→ does not step");
+}
+
+/// The term switches and the model change what is rendered (the sliders
+/// keep the student's values), and the picture follows.
+#[test]
+fn terms_and_model_switches_change_the_picture() {
+    let (mut h, _log, lesson_scene) = at_scene();
+    h.get_by_role_and_label(Role::CheckBox, "specular").click();
+    h.run();
+    let lab = h.state().lab().expect("started");
+    assert!(!lab.terms().specular && lab.terms().diffuse && lab.terms().ambient);
+    assert_eq!(
+        lab.current_scene(),
+        Some(&lesson_scene),
+        "the scene itself is kept"
+    );
+    let shown = lab.shown_scene().expect("a scene step");
+    assert_eq!(shown.material.specular_color, glam::Vec3::ZERO);
+    assert_shows(&h, None, &Figure::Scene(shown));
+
+    h.get_by_role_and_label(Role::RadioButton, "Phong").click();
+    h.run();
+    let lab = h.state().lab().expect("started");
+    assert_eq!(
+        lab.current_scene().expect("scene").model,
+        shadelab::Model::Phong
+    );
+    assert_shows(&h, None, &Figure::Scene(lab.shown_scene().expect("scene")));
+
+    click_button(&mut h, "Reset to the lesson's values");
+    let lab = h.state().lab().expect("started");
+    assert!(lab.terms().specular, "reset switches the terms back on");
+    assert_eq!(lab.current_scene(), Some(&lesson_scene));
+}
+
+/// The exposure scales the radiance before it is clamped and encoded: the
+/// texture is the renderer's film at that exposure.
+#[test]
+fn the_exposure_scales_what_is_shown() {
+    let (mut h, _log, lesson_scene) = at_scene();
+    h.get_by_role_and_label(Role::Slider, EXPOSURE_LABEL)
+        .set_value_accesskit(2.0);
+    h.run();
+    let lab = h.state().lab().expect("started");
+    assert_eq!(lab.exposure(), 2.0);
+    assert_eq!(
+        lab.current_scene(),
+        Some(&lesson_scene),
+        "the scene is not changed"
+    );
+    assert_shows_exposed(&h, None, &Figure::Scene(lesson_scene), 2.0);
+}
+
+/// The diagram beside the scene is drawn from the scene as it is now.
+#[test]
+fn the_diagram_beside_follows_the_scene() {
+    let (mut h, _log, _) = at_scene();
+    let lab = h.state().lab().expect("started");
+    let beside = |lab: &shadelab::gui::Lab| {
+        lesson::beside_figure(
+            shadelab::render::slides::DiagramKind::Lobes,
+            &lab.shown_scene().expect("scene"),
+        )
+    };
+    assert_shows(&h, Some('+'), &beside(lab));
+    h.get_by_role_and_label(Role::Slider, "kd")
+        .set_value_accesskit(0.3);
+    h.run();
+    let lab = h.state().lab().expect("started");
+    assert_shows(&h, Some('+'), &beside(lab));
+}
+
+/// A click on the sphere pins the inspector: the lecture's equation with
+/// the point's numbers, and a button that copies it as text.
+#[test]
+fn a_click_pins_the_inspector_and_copy_copies_its_equation() {
+    let (mut h, _log, lesson_scene) = at_scene();
+    let rect = h.get_by_label(SCENE_IMAGE_LABEL).rect();
+    let p = rect.min + vec2(0.4 * rect.width(), 0.4 * rect.height());
+    h.hover_at(p);
+    h.run();
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+    h.get_by_label_contains("At the pinned point");
+    let extent = f64::from(lesson_scene.camera.extent);
+    let (x, y) = (extent * (2.0 * 0.4 - 1.0), extent * (1.0 - 2.0 * 0.4));
+    let found = shadelab::render::inspect::inspect(&lesson_scene, x, y).expect("on the sphere");
+    let expected = found.equations();
+    let shown: Vec<String> = h
+        .get_all_by_label_contains("Lo =")
+        .map(|n| n.value().unwrap_or_default())
+        .collect();
+    assert_eq!(
+        shown.len(),
+        expected.len(),
+        "{shown:?} against {expected:?}"
+    );
+    // The symbolic form is the point's; the numbers are of the pixel the
+    // click fell in, not exactly (x, y): compare their form.
+    assert_eq!(shown[0], expected[0]);
+    assert_eq!(
+        shown[1].split('=').count(),
+        expected[1].split('=').count(),
+        "{} against {}",
+        shown[1],
+        expected[1]
+    );
+    h.get_by_role_and_label(Role::Button, "Copy").scroll_to_me();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Copy").click();
+    // One frame: the copy is in the output of the frame that saw the click
+    // (`run` would go on to frames with nothing to copy).
+    h.step();
+    let copied = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .find_map(|c| match c {
+            egui::OutputCommand::CopyText(t) => Some(t.clone()),
+            _ => None,
+        });
+    let copied = copied.expect("the equation was copied");
+    assert!(copied.contains("Lo ="), "{copied}");
+    let _ = COPY_EQUATION_LABEL;
+}
+
+/// A reload with errors keeps the course and shows them, file:line:column;
+/// a good one replaces it, the student staying where they were.
+#[test]
+fn a_failed_reload_shows_a_banner_and_a_good_one_keeps_the_place() {
+    let (mut h, _log) = started_at(PICK_STEP);
+    let bad = lesson::load_course(
+        vec![("tiny.ron".into(), LESSON.replace("steps:", "stepz:"))],
+        Assets::Embedded,
+    )
+    .expect_err("misspelt");
+    h.state_mut().reload(Err(bad));
+    h.run();
+    h.get_by_label_contains("The lessons were not reloaded");
+    h.get_by_label_contains("tiny.ron:");
+    assert_eq!(position(&h), (0, PICK_STEP));
+    let changed = LESSON.replace("Which is right?", "Which one is right?");
+    let good =
+        lesson::load_course(vec![("tiny.ron".into(), changed)], Assets::Embedded).expect("valid");
+    h.state_mut().reload(Ok(good));
+    h.run();
+    assert!(h.state().banner().is_none());
+    assert!(
+        h.query_by_label_contains("The lessons were not reloaded")
+            .is_none()
+    );
+    assert_eq!(
+        position(&h),
+        (0, PICK_STEP),
+        "the student keeps their place"
+    );
+    h.get_by_label_contains("Which one is right?");
+}
+
+/// One step of every lesson of the built-in course, as the window draws it
+/// (wgpu on the CPU adapter): its first scene step, else its first step
+/// with a picture. `UPDATE_SNAPSHOTS=1 cargo test` accepts changes.
+#[test]
+fn snapshots_of_one_step_of_every_lesson() {
+    let course = lesson::load_embedded().expect("the built-in course is valid");
+    // One set of results for all the harnesses, so that every missing or
+    // changed snapshot is reported (and updated) in one run.
+    let mut results = egui_kittest::SnapshotResults::new();
+    for l in &course.lessons {
+        let step = l
+            .steps
+            .iter()
+            .position(|s| matches!(s, Step::Scene { .. }))
+            .or_else(|| {
+                l.steps
+                    .iter()
+                    .position(|s| matches!(s, Step::Diagram { .. } | Step::Compare { .. }))
+            })
+            .unwrap_or(0);
+        let log = SharedLog::default();
+        let mut opts = options(course.clone(), Some("snapshot"), Some(step), &log);
+        opts.lesson = Some(l.id.clone());
+        let mut h = Harness::builder()
+            .with_size(WINDOW)
+            .allow_missing_glyphs()
+            .build_ui_state(
+                |ui, view: &mut CourseView| view.show(ui),
+                CourseView::new(opts, None),
+            );
+        h.run();
+        assert_eq!(h.state().lab().expect("started").position().1, step);
+        h.snapshot(format!("lesson_{}", l.id));
+        results.extend_harness(&mut h);
+    }
+    results.unwrap();
 }

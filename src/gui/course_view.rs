@@ -8,10 +8,14 @@
 //! field has focus), Enter submits (when no widget has focus, so it never
 //! also presses a focused button).
 
+mod scene;
+
+pub use scene::{COPY_EQUATION_LABEL, EXPOSURE_LABEL, KEY_LIGHT_STEP, SCENE_IMAGE_LABEL};
+
 use super::LaunchOptions;
 use crate::app::identity::{new_session_id, valid_student_id};
 use crate::app::{
-    CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, Recorder, SystemClock,
+    CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, Recorder, SystemClock, nudge_light,
 };
 use crate::lesson::{
     self, Answer, Course, Figure, LABELS, Lesson, Param, ParamKind, Question, Step, params,
@@ -24,6 +28,7 @@ use egui::{
     Align, Color32, ColorImage, FontSelection, Key, Rect, RichText, Role, Sense, Slider,
     TextureHandle, TextureOptions, Vec2, WidgetInfo, pos2,
 };
+use scene::SceneStep;
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
@@ -66,6 +71,9 @@ const TEXTURE_OPTIONS: TextureOptions = TextureOptions::NEAREST;
 pub struct CourseView {
     phase: Phase,
     fonts_added: bool,
+    /// The errors of a course reload that failed (`--watch`), shown over
+    /// the lab until a reload succeeds.
+    banner: Option<String>,
 }
 
 // One per window; boxing the identity screen too would buy nothing.
@@ -97,7 +105,10 @@ struct Picture {
     /// What was rendered (a choice's figure before [`lesson::untitled`]).
     origin: Figure,
     untitled: bool,
+    /// The side rendered, in pixels (half the side shown for a preview).
     side: usize,
+    /// The exposure its pixels were encoded at.
+    exposure: f32,
     texture: TextureHandle,
     image: Arc<ColorImage>,
 }
@@ -114,12 +125,23 @@ struct Pictures {
     shown: HashMap<Slot, Picture>,
     errors: HashMap<Slot, String>,
     renders: u64,
+    /// A drag is under way: slow pictures are rendered at half their side
+    /// until it stops.
+    preview: bool,
+    /// How long each slot's last full-size render took, in milliseconds.
+    full_ms: HashMap<Slot, f64>,
 }
+
+/// A picture whose full-size render takes longer than this is previewed at
+/// half its side while the light is dragged (a 60 Hz frame is 16.7 ms; the
+/// rest is the window's own drawing).
+const PREVIEW_ABOVE_MS: f64 = 8.0;
 
 /// The figure a slot should show, borrowed from the lesson or the lab.
 #[derive(Clone, Copy)]
 enum Source<'a> {
-    Scene(&'a Scene),
+    /// A live scene at an exposure.
+    Scene(&'a Scene, f32),
     Diagram(&'a DiagramRequest, &'a Option<Scene>),
     Figure(&'a Figure),
     /// A choice's figure: drawn with any default title left out.
@@ -135,7 +157,7 @@ impl Source<'_> {
     fn is_shown_by(self, picture: &Picture) -> bool {
         picture.untitled == self.untitled()
             && match (self, &picture.origin) {
-                (Source::Scene(s), Figure::Scene(o)) => s == o,
+                (Source::Scene(s, e), Figure::Scene(o)) => s == o && e == picture.exposure,
                 (Source::Diagram(d, s), Figure::Diagram { diagram, scene }) => {
                     d == diagram && s == scene
                 }
@@ -144,9 +166,16 @@ impl Source<'_> {
             }
     }
 
+    fn exposure(self) -> f32 {
+        match self {
+            Source::Scene(_, e) => e,
+            _ => 1.0,
+        }
+    }
+
     fn to_figure(self) -> Figure {
         match self {
-            Source::Scene(s) => Figure::Scene(s.clone()),
+            Source::Scene(s, _) => Figure::Scene(s.clone()),
             Source::Diagram(d, s) => Figure::Diagram {
                 diagram: d.clone(),
                 scene: s.clone(),
@@ -185,6 +214,8 @@ struct Session {
     /// A reset waiting for the student's confirmation: `Some(Some(id))` one
     /// lesson, `Some(None)` all of them.
     confirm_reset: Option<Option<String>>,
+    /// The scene step's view state: the inspected point, the drag, export.
+    scene_ui: scene::SceneUi,
 }
 
 /// The pixels of one picture on screen.
@@ -225,6 +256,7 @@ impl CourseView {
         let given = student.clone();
         let mut view = Self {
             fonts_added: false,
+            banner: None,
             phase: Phase::Identity(IdentityScreen {
                 typed: student.or(last_student).unwrap_or_default(),
                 error: None,
@@ -283,6 +315,50 @@ impl CourseView {
         })
     }
 
+    /// Takes a reloaded course (an instructor's `--watch` saw a lesson file
+    /// change): a valid one replaces the course, the student keeping their
+    /// place; errors keep the course as it was and are shown in a banner,
+    /// one per line with its file:line:column.
+    pub fn reload(&mut self, loaded: Result<Course, Vec<lesson::LessonError>>) {
+        match loaded {
+            Ok(course) => {
+                self.banner = None;
+                match &mut self.phase {
+                    Phase::Lab(s) => {
+                        s.lab.reload(course);
+                        s.feedback.clear();
+                        s.pictures.position = (usize::MAX, usize::MAX);
+                    }
+                    Phase::Identity(screen) => {
+                        if let Some(p) = &mut screen.pending {
+                            p.course = course;
+                        }
+                    }
+                }
+            }
+            Err(errors) => {
+                let lines: Vec<String> = errors.iter().map(ToString::to_string).collect();
+                self.banner = Some(lines.join("\n"));
+            }
+        }
+    }
+
+    /// The reload errors shown in the banner, if the last reload failed.
+    #[must_use]
+    pub fn banner(&self) -> Option<&str> {
+        self.banner.as_deref()
+    }
+
+    /// Whether the light is being dragged on the scene (the picture is a
+    /// low-resolution preview while the drag lasts, if it must be).
+    #[must_use]
+    pub fn dragging(&self) -> bool {
+        match &self.phase {
+            Phase::Lab(s) => s.scene_ui.dragging(),
+            Phase::Identity(_) => false,
+        }
+    }
+
     /// How many pictures this view has rendered so far.
     #[must_use]
     pub fn renders(&self) -> u64 {
@@ -297,6 +373,22 @@ impl CourseView {
         if !self.fonts_added {
             add_symbol_fonts(ui.ctx());
             self.fonts_added = true;
+        }
+        if let Some(b) = &self.banner {
+            egui::Panel::top("reload errors").show(ui, |ui| {
+                ui.add_space(4.0);
+                ui.colored_label(
+                    ui.visuals().error_fg_color,
+                    RichText::new(
+                        "The lessons were not reloaded: the course as it was is still shown.",
+                    )
+                    .strong(),
+                );
+                for line in b.lines() {
+                    ui.colored_label(ui.visuals().error_fg_color, RichText::new(line).monospace());
+                }
+                ui.add_space(4.0);
+            });
         }
         match &mut self.phase {
             Phase::Identity(screen) => {
@@ -345,6 +437,44 @@ impl CourseView {
         self.phase = Phase::Lab(Box::new(Session::new(
             course, &id, recorder, lesson, step, progress,
         )));
+    }
+}
+
+/// The UI scale and the theme, at the header's right (both persist with
+/// the window's settings; Ctrl + and Ctrl − scale too).
+fn comfort_ui(ui: &mut egui::Ui) {
+    let ctx = ui.ctx().clone();
+    let zoom = ctx.zoom_factor();
+    if ui
+        .add_enabled(zoom < 2.5, egui::Button::new("A+"))
+        .on_hover_text("Larger (Ctrl +)")
+        .clicked()
+    {
+        ctx.set_zoom_factor((zoom + 0.1).min(2.5));
+    }
+    ui.label(format!("{:.0}%", zoom * 100.0));
+    if ui
+        .add_enabled(zoom > 0.6, egui::Button::new("A−"))
+        .on_hover_text("Smaller (Ctrl −)")
+        .clicked()
+    {
+        ctx.set_zoom_factor((zoom - 0.1).max(0.6));
+    }
+    ui.separator();
+    // Words, not egui's emoji buttons: the bundled fonts have no emoji.
+    let theme = ctx.options(|o| o.theme_preference);
+    for (choice, name) in [
+        (egui::ThemePreference::System, "System"),
+        (egui::ThemePreference::Light, "Light"),
+        (egui::ThemePreference::Dark, "Dark"),
+    ] {
+        if ui
+            .selectable_label(theme == choice, name)
+            .on_hover_text(format!("{name} theme"))
+            .clicked()
+        {
+            ctx.set_theme(choice);
+        }
     }
 }
 
@@ -460,10 +590,13 @@ impl Session {
                 shown: HashMap::new(),
                 errors: HashMap::new(),
                 renders: 0,
+                preview: false,
+                full_ms: HashMap::new(),
             },
             note: None,
             quitting: false,
             confirm_reset: None,
+            scene_ui: scene::SceneUi::default(),
             fresh_feedback: false,
         };
         session.noted(out);
@@ -473,7 +606,8 @@ impl Session {
                 session.note = Some(format!("There is no lesson '{id}'; opened the first."));
                 0
             }
-            _ => 0,
+            // Where the student left off in an earlier session.
+            _ => session.lab.last_lesson().unwrap_or(0),
         };
         session.apply(LabAction::OpenLesson(open));
         if let Some(s) = step {
@@ -491,11 +625,13 @@ impl Session {
     }
 
     /// Applies `action` and keeps what the student must see of the outcome.
-    fn apply(&mut self, action: LabAction) {
+    /// Applies `action` to the lab; whether anything changed.
+    fn apply(&mut self, action: LabAction) -> bool {
         let position = self.lab.position();
         let attempts = self.lab.current_question().map(|q| q.attempts);
         let submitting = action == LabAction::Submit;
         let out = self.lab.apply(action);
+        let changed = out != LabOutcome::Unchanged;
         if submitting {
             self.after_submit(position, attempts, &out);
         }
@@ -503,6 +639,7 @@ impl Session {
         if self.lab.position() != position {
             self.note = None;
         }
+        changed
     }
 
     fn after_submit(&mut self, position: (usize, usize), attempts: Option<u32>, out: &LabOutcome) {
@@ -581,12 +718,13 @@ impl Session {
             .show(ui, |ui| self.lessons_ui(ui, &mut actions));
         // Actions taken so far change what the centre shows: apply first.
         for a in actions.drain(..) {
-            self.apply(a);
+            let _ = self.apply(a);
         }
         egui::CentralPanel::default().show(ui, |ui| self.step_ui(ui, &mut actions));
-        let repaint = !actions.is_empty();
+        // Not `any`: every action is applied.
+        let mut repaint = false;
         for a in actions {
-            self.apply(a);
+            repaint |= self.apply(a);
         }
         if repaint {
             // The picture follows the new scene in the next frame.
@@ -600,6 +738,23 @@ impl Session {
         let focused = ctx.memory(|m| m.focused().is_some());
         let typing = ctx.text_edit_focused();
         ui.input(|i| {
+            // Shift+arrows move the light (what dragging on the picture does).
+            if i.modifiers.shift_only() && !focused && self.lab.light_movable() {
+                let step = scene::KEY_LIGHT_STEP;
+                for (key, dx, dy) in [
+                    (Key::ArrowLeft, -step, 0.0),
+                    (Key::ArrowRight, step, 0.0),
+                    (Key::ArrowUp, 0.0, step),
+                    (Key::ArrowDown, 0.0, -step),
+                ] {
+                    if i.key_pressed(key)
+                        && let Some(scene) = self.lab.current_scene()
+                        && let Some((az, el)) = nudge_light(scene, dx, dy)
+                    {
+                        actions.push(LabAction::SetLight { az, el });
+                    }
+                }
+            }
             if i.modifiers.any() {
                 return;
             }
@@ -642,7 +797,7 @@ impl Session {
         }
         if !self.quitting {
             self.quitting = true;
-            self.apply(LabAction::Quit);
+            let _ = self.apply(LabAction::Quit);
             if self.lab.has_unsaved() {
                 ui.ctx()
                     .send_viewport_cmd(egui::ViewportCommand::CancelClose);
@@ -680,6 +835,9 @@ impl Session {
                     ui.colored_label(ui.visuals().error_fg_color, format!("Log: not saved: {m}"));
                 }
             }
+            ui.with_layout(egui::Layout::right_to_left(Align::Center), |ui| {
+                comfort_ui(ui);
+            });
         });
         ui.add_space(2.0);
     }
@@ -796,6 +954,7 @@ impl Session {
             pictures,
             note,
             fresh_feedback,
+            scene_ui,
             ..
         } = self;
         let scroll_to_feedback = std::mem::take(fresh_feedback);
@@ -823,52 +982,22 @@ impl Session {
                     params: ps,
                     hidden,
                     scene,
-                    ..
+                    overlays,
+                    controls,
+                    beside,
                 } => {
                     heading(ui, title.as_deref());
-                    let shown = lab.current_scene().unwrap_or(scene);
-                    let mut controls = |ui: &mut egui::Ui| {
-                        if !caption.is_empty() {
-                            paragraph(ui, caption);
-                        }
-                        ui.add_space(8.0);
-                        params_ui(ui, ps, hidden, shown, actions);
-                        ui.add_space(6.0);
-                        if ui.button("Reset to the lesson's values").clicked() {
-                            actions.push(LabAction::ResetScene);
-                        }
+                    let step = SceneStep {
+                        caption,
+                        params: ps,
+                        hidden,
+                        overlays,
+                        controls,
+                        beside: *beside,
+                        scene: lab.current_scene().unwrap_or(scene),
+                        shown: lab.shown_scene().unwrap_or_else(|| scene.clone()),
                     };
-                    // Beside the picture when that leaves it larger than
-                    // below it (a wide window), else below.
-                    let below = area.x.min(area.y - 110.0 - 30.0 * ps.len() as f32);
-                    let beside = (area.x - CONTROLS_WIDTH).min(area.y - 50.0);
-                    if beside > below {
-                        let side = beside.max(MIN_PICTURE);
-                        ui.horizontal_top(|ui| {
-                            pictures.show(
-                                ui,
-                                None,
-                                Source::Scene(shown),
-                                side,
-                                "Scene",
-                                Sense::hover(),
-                            );
-                            ui.vertical(|ui| {
-                                ui.set_width(CONTROLS_WIDTH - 16.0);
-                                controls(ui);
-                            });
-                        });
-                    } else {
-                        pictures.show(
-                            ui,
-                            None,
-                            Source::Scene(shown),
-                            below.max(MIN_PICTURE),
-                            "Scene",
-                            Sense::hover(),
-                        );
-                        controls(ui);
-                    }
+                    scene_ui.show(ui, lab, &step, pictures, area, actions);
                 }
                 Step::Diagram {
                     title,
@@ -981,6 +1110,7 @@ impl Pictures {
         if self.position != position {
             self.position = position;
             self.shown.clear();
+            self.full_ms.clear();
             self.errors.clear();
         }
     }
@@ -999,12 +1129,26 @@ impl Pictures {
         let ppp = ui.ctx().pixels_per_point();
         // `as` saturates: a NaN or negative size becomes 0, clamped up.
         let px = ((side * ppp).floor() as usize).clamp(16, MAX_PICTURE_PX);
+        let slow = self
+            .full_ms
+            .get(&slot)
+            .is_some_and(|&ms| ms > PREVIEW_ABOVE_MS);
+        let wanted = if self.preview && slow && matches!(source, Source::Scene(..)) {
+            (px / 2).max(16)
+        } else {
+            px
+        };
         let current = self
             .shown
             .get(&slot)
-            .is_some_and(|p| p.side == px && source.is_shown_by(p));
+            .is_some_and(|p| p.side == wanted && source.is_shown_by(p));
         if !current {
-            self.render(ui.ctx(), slot, source, px);
+            let start = std::time::Instant::now();
+            self.render(ui.ctx(), slot, source, wanted);
+            if wanted == px {
+                self.full_ms
+                    .insert(slot, start.elapsed().as_secs_f64() * 1e3);
+            }
         }
         if let Some(e) = self.errors.get(&slot) {
             ui.colored_label(
@@ -1015,7 +1159,13 @@ impl Pictures {
         }
         let p = self.shown.get(&slot)?;
         let [w, h] = p.image.size;
-        let size = Vec2::new(w as f32, h as f32) / ppp;
+        // A preview is drawn at the full picture's size.
+        let scale = if p.side < px {
+            px as f32 / p.side as f32
+        } else {
+            1.0
+        };
+        let size = Vec2::new(w as f32, h as f32) * scale / ppp;
         let (rect, response) = ui.allocate_exact_size(size, sense);
         let name = name.to_string();
         response.widget_info(|| WidgetInfo::labeled(Role::Image, true, &name));
@@ -1050,7 +1200,7 @@ impl Pictures {
         self.errors.remove(&slot);
         let image = Arc::new(ColorImage::from_rgba_unmultiplied(
             [film.width(), film.height()],
-            &film.to_srgb8_rgba(),
+            &film.to_srgb8_rgba_exposed(source.exposure()),
         ));
         match self.shown.get_mut(&slot) {
             Some(p) => {
@@ -1059,6 +1209,7 @@ impl Pictures {
                 p.origin = origin;
                 p.untitled = source.untitled();
                 p.side = px;
+                p.exposure = source.exposure();
             }
             None => {
                 let name = format!("course figure {slot:?}");
@@ -1069,6 +1220,7 @@ impl Pictures {
                         origin,
                         untitled: source.untitled(),
                         side: px,
+                        exposure: source.exposure(),
                         texture,
                         image,
                     },
@@ -1161,7 +1313,10 @@ fn params_ui(
                 };
                 let (label, unit) = param_label(p.param);
                 let name = ui.label(label);
+                // Edits only: `Always` would round a dragged or keyed light
+                // to the slider's step every frame, undoing the drag.
                 let slider = Slider::new(&mut v, p.min..=p.max)
+                    .clamping(egui::SliderClamping::Edits)
                     .step_by(f64::from(p.step))
                     .suffix(unit)
                     .show_value(!hidden.contains(&p.param));
@@ -1175,21 +1330,60 @@ fn params_ui(
 
 /// A listing with line numbers, the marked lines highlighted.
 fn code_ui(ui: &mut egui::Ui, source: &str, marked: &[usize]) {
-    let mark = ui.visuals().selection.bg_fill.gamma_multiply(0.45);
-    let lines: Vec<&str> = source.lines().collect();
+    use crate::lesson::glsl::{TokenKind, highlight};
+    use egui::text::TextFormat;
+    let visuals = ui.visuals().clone();
+    let mark = visuals.selection.bg_fill.gamma_multiply(0.45);
+    let font = egui::TextStyle::Monospace.resolve(ui.style());
+    // Colours legible on the code background in both themes.
+    let colour = |kind: TokenKind| -> Color32 {
+        let dark = visuals.dark_mode;
+        let pick = |d: (u8, u8, u8), l: (u8, u8, u8)| {
+            let (r, g, b) = if dark { d } else { l };
+            Color32::from_rgb(r, g, b)
+        };
+        match kind {
+            TokenKind::Keyword => pick((0xd6, 0x8c, 0xf0), (0x8a, 0x2b, 0xb0)),
+            TokenKind::Type => pick((0x5c, 0xc8, 0xe6), (0x00, 0x6e, 0x9e)),
+            TokenKind::Qualifier => pick((0xf0, 0x9a, 0x5c), (0xa8, 0x4a, 0x00)),
+            TokenKind::Builtin => pick((0x8c, 0xd0, 0x6e), (0x2e, 0x7d, 0x1a)),
+            TokenKind::Number => pick((0xe6, 0xc8, 0x6e), (0x8a, 0x60, 0x00)),
+            TokenKind::Comment => pick((0x8a, 0x93, 0x9e), (0x6a, 0x72, 0x7c)),
+            TokenKind::Preprocessor => pick((0xe0, 0x7a, 0x9a), (0xb0, 0x20, 0x50)),
+            TokenKind::Ident | TokenKind::Punct | TokenKind::Space => visuals.text_color(),
+        }
+    };
+    let lines = highlight(source);
     let digits = lines.len().to_string().len();
     egui::Frame::group(ui.style())
-        .fill(ui.visuals().code_bg_color)
+        .fill(visuals.code_bg_color)
         .show(ui, |ui| {
             egui::ScrollArea::horizontal().show(ui, |ui| {
                 ui.spacing_mut().item_spacing.y = 0.0;
-                for (i, line) in lines.iter().enumerate() {
+                for (i, tokens) in lines.iter().enumerate() {
                     let n = i + 1;
-                    let mut text = RichText::new(format!("{n:>digits$}  {line}  ")).monospace();
-                    if marked.contains(&n) {
-                        text = text.background_color(mark).strong();
+                    let background = if marked.contains(&n) {
+                        mark
+                    } else {
+                        Color32::TRANSPARENT
+                    };
+                    let format = |color: Color32| TextFormat {
+                        font_id: font.clone(),
+                        color,
+                        background,
+                        ..TextFormat::default()
+                    };
+                    let mut job = LayoutJob::default();
+                    job.append(
+                        &format!("{n:>digits$}  "),
+                        0.0,
+                        format(visuals.weak_text_color()),
+                    );
+                    for (kind, text) in tokens {
+                        job.append(text, 0.0, format(colour(*kind)));
                     }
-                    ui.add(egui::Label::new(text).extend());
+                    job.append("  ", 0.0, format(visuals.text_color()));
+                    ui.add(egui::Label::new(job).extend());
                 }
             });
         });
