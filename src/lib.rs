@@ -12,6 +12,7 @@ pub mod log;
 pub mod quiz;
 pub mod render;
 pub mod shade;
+pub mod tui;
 
 pub use render::{Film, PixelMode, RenderSettings, Renderer, Scene, render};
 pub use shade::{Light, Material, Model};

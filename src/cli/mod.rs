@@ -38,6 +38,24 @@ pub struct Cli {
 
     #[command(flatten)]
     pub launch: LaunchArgs,
+
+    #[command(flatten)]
+    pub window: WindowArgs,
+}
+
+/// What an instructor adds to the lab window's launch.
+#[derive(Debug, Args)]
+pub struct WindowArgs {
+    /// Reload the lessons whenever a file in the --lessons folder changes;
+    /// a lesson with errors is shown in a banner (file:line:column) and
+    /// the course stays as it was.
+    #[arg(long, requires = "lessons")]
+    pub watch: bool,
+
+    /// Draw the window once, save it as this PNG and exit (for
+    /// documentation and tests).
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot: Option<PathBuf>,
 }
 
 /// How the lab window starts (without a subcommand).
@@ -82,6 +100,15 @@ pub enum Command {
   shadelab render --light-az 135 --light-el 45 --size 640x480 --pixel centre --out s.exr
   shadelab render --size 512 --repeat 500")]
     Render(Box<RenderArgs>),
+
+    /// The lab in a terminal, for SSH or a machine without a desktop: the
+    /// same lessons, questions and participation log as the window. Press ?
+    /// in it for every key.
+    #[command(after_help = "Examples:
+  shadelab tui --student ada
+  shadelab tui --student ada --lesson phong-model --step 2
+  shadelab tui --lessons my_lessons/ --log /tmp/ada.jsonl")]
+    Tui(LaunchArgs),
 
     /// Print the daily-mean top-of-atmosphere insolation at a latitude on a
     /// day of the year, in W/m²: Q = (S0/π)(h0·sin φ·sin δ + cos φ·cos δ·sin h0),
@@ -178,8 +205,11 @@ pub fn export(args: &ExportArgs) -> Result<String, CliError> {
     ))
 }
 
-/// Opens the lab window on the course.
-fn launch(args: &LaunchArgs) -> Result<(), CliError> {
+/// What both labs (the window and the terminal) start from: the checked
+/// course and the factory that opens the student's participation log.
+fn prepare(
+    args: &LaunchArgs,
+) -> Result<(shadelab::lesson::Course, shadelab::gui::RecorderFactory), CliError> {
     let course = course::course(args.lessons.as_ref())?;
     if let Some(id) = &args.lesson
         && course.lesson(id).is_none()
@@ -216,14 +246,47 @@ fn launch(args: &LaunchArgs) -> Result<(), CliError> {
             history,
         }) as Box<dyn shadelab::app::Recorder + Send>)
     });
-    shadelab::gui::run_course(shadelab::gui::LaunchOptions {
+    Ok((course, recorder))
+}
+
+/// Opens the terminal lab on the course.
+fn tui(args: &LaunchArgs) -> Result<(), CliError> {
+    let (course, recorder) = prepare(args)?;
+    shadelab::tui::run(shadelab::tui::LaunchOptions {
         student: args.student.clone(),
         course,
         lesson: args.lesson.clone(),
         step: args.step,
         recorder,
     })
-    .map_err(|e| CliError::Io(format!("cannot open the lab window: {e}")))
+    .map_err(CliError::Io)
+}
+
+/// Opens the lab window on the course.
+fn launch(args: &LaunchArgs, window: &WindowArgs) -> Result<(), CliError> {
+    if let Some(p) = &window.screenshot
+        && !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(CliError::Usage(format!(
+            "--screenshot: expected a file name ending in .png, got '{}'",
+            p.display()
+        )));
+    }
+    let (course, recorder) = prepare(args)?;
+    shadelab::gui::run_course(
+        shadelab::gui::LaunchOptions {
+            student: args.student.clone(),
+            course,
+            lesson: args.lesson.clone(),
+            step: args.step,
+            recorder,
+        },
+        shadelab::gui::WindowOptions {
+            screenshot: window.screenshot.clone(),
+            watch: window.watch.then(|| args.lessons.clone()).flatten(),
+        },
+    )
+    .map_err(CliError::Io)
 }
 
 #[derive(Debug, Args)]
@@ -1059,7 +1122,11 @@ pub fn main() -> ExitCode {
         }
     };
     match cli.command {
-        None => match launch(&cli.launch) {
+        None => match launch(&cli.launch, &cli.window) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Tui(args)) => match tui(&args) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => fail(e.message(), e.exit_code()),
         },
@@ -1360,11 +1427,11 @@ mod tests {
         );
         assert_eq!(
             clap_line(&["--ka", "nan"]),
-            "--ka: expected a finite number ≥ 0, got 'nan'"
+            "--ka: expected a finite number from 0 to 1e7, got 'nan'"
         );
         assert_eq!(
             clap_line(&["--ks", "-1"]),
-            "--ks: expected a finite number ≥ 0, got '-1'"
+            "--ks: expected a finite number from 0 to 1e7, got '-1'"
         );
         assert!(clap_line(&["--size", "0"]).starts_with("--size: expected W or WxH"));
         assert!(clap_line(&["--model", "gouraud"]).starts_with("--model: expected lambert"));

@@ -1,0 +1,765 @@
+//! The terminal lab's state: who is working, the [`CourseLab`] they drive
+//! and what the view keeps beside it (the selected control, the text
+//! typed, feedback, the help). Commands become [`LabAction`]s here; the lab
+//! grades and logs.
+
+use super::keys::{self, Command, KeyMode};
+use super::picture::{ColourMode, Pictures, Slot};
+use crate::app::identity::{new_session_id, valid_student_id};
+use crate::app::{
+    CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, Recorder, SystemClock, Term,
+};
+use crate::lesson::{Control, Course, Lesson, Question, Step, params};
+use crate::render::mesh::Shading;
+use crate::shade::{Model, az_el_to_dir, dir_to_az_el};
+use crossterm::event::KeyEvent;
+use glam::DVec3;
+use ratatui::layout::Rect;
+use std::collections::{HashMap, HashSet};
+
+/// The lab the terminal drives.
+pub type Lab = CourseLab<Box<dyn Recorder + Send>, SystemClock>;
+
+/// Makes the log recorder once the student is known (the window's type).
+pub type RecorderFactory = Box<dyn FnOnce(&str) -> Result<Box<dyn Recorder + Send>, String> + Send>;
+
+/// What the terminal lab starts with.
+pub struct LaunchOptions {
+    /// The student, if the command line named one: no identity screen then
+    /// (unless the id is invalid or the log cannot be opened).
+    pub student: Option<String>,
+    pub course: Course,
+    /// The lesson (by id) to open first; the first lesson if `None`.
+    pub lesson: Option<String>,
+    /// The step of that lesson to open (from 0).
+    pub step: Option<usize>,
+    /// Opens the participation log for a student id; called once.
+    pub recorder: RecorderFactory,
+}
+
+/// One control of a scene step that Tab selects and +/− change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Item {
+    /// A lesson parameter (a slider in the window).
+    Param(crate::lesson::ParamKind),
+    /// A term of the Phong model, on or off.
+    Term(Term),
+    /// The lecture's model: Lambert, Phong, Blinn-Phong.
+    Model,
+    /// A mesh's shading: flat, Gouraud, Phong.
+    Shading,
+    /// The display's exposure.
+    Exposure,
+}
+
+/// The shadings, in the lecture's order.
+const SHADINGS: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+
+/// The log's state as the status line shows it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LogState {
+    Saved,
+    Unsaved(String),
+}
+
+/// The terminal lab: the identity screen, then the session.
+pub struct TuiApp {
+    pub(super) phase: Phase,
+    pub(super) colour: ColourMode,
+    pub(super) help: bool,
+    exit: bool,
+}
+
+// One per program; boxing the identity screen too would buy nothing.
+#[allow(clippy::large_enum_variant)]
+pub(super) enum Phase {
+    Identity(IdentityScreen),
+    Lab(Box<Session>),
+}
+
+/// What the lab needs to start, kept until the student is known.
+struct Pending {
+    course: Course,
+    lesson: Option<String>,
+    step: Option<usize>,
+    recorder: RecorderFactory,
+}
+
+pub(super) struct IdentityScreen {
+    pub(super) typed: String,
+    pub(super) error: Option<String>,
+    /// `None` once the recorder factory was used up by a failed start.
+    pending: Option<Pending>,
+}
+
+/// A running session: the lab and what the view keeps beside it.
+pub(super) struct Session {
+    pub(super) lab: Lab,
+    pub(super) log: LogState,
+    /// The last feedback per (lesson, step).
+    pub(super) feedback: HashMap<(usize, usize), Feedback>,
+    /// Questions answered in this session, as (lesson id, question id).
+    answered: HashSet<(String, String)>,
+    /// Progress from earlier sessions, by lesson id.
+    progress: HashMap<String, LessonProgress>,
+    /// A numeric answer's text as typed, per (lesson, step).
+    pub(super) typed: HashMap<(usize, usize), String>,
+    pub(super) pictures: Pictures,
+    /// A note for the student, shown until the next step.
+    pub(super) note: Option<String>,
+    /// `Quit` was applied; a second q quits even with unsaved events.
+    quitting: bool,
+    /// A lesson reset waiting for y/n: the lesson's id.
+    pub(super) confirm_reset: Option<String>,
+    /// The selected control of the current scene step (an index into
+    /// [`Session::items`]).
+    pub(super) selected: usize,
+    /// The step text's first line shown.
+    pub(super) scroll: u16,
+    /// Scroll to the end (fresh feedback) in the next frame.
+    pub(super) scroll_to_end: bool,
+    /// Question steps whose hint is shown.
+    pub(super) hints: HashSet<(usize, usize)>,
+}
+
+impl TuiApp {
+    /// The terminal lab for `opts`. `last_student` prefills the identity
+    /// screen (the caller reads it, so tests need no config folder).
+    #[must_use]
+    pub fn new(opts: LaunchOptions, last_student: Option<String>, colour: ColourMode) -> Self {
+        let LaunchOptions {
+            student,
+            course,
+            lesson,
+            step,
+            recorder,
+        } = opts;
+        let given = student.clone();
+        let mut app = Self {
+            phase: Phase::Identity(IdentityScreen {
+                typed: student.or(last_student).unwrap_or_default(),
+                error: None,
+                pending: Some(Pending {
+                    course,
+                    lesson,
+                    step,
+                    recorder,
+                }),
+            }),
+            colour,
+            help: false,
+            exit: false,
+        };
+        if let Some(id) = given {
+            app.start(&id);
+        }
+        app
+    }
+
+    /// The lab, once the student started.
+    #[must_use]
+    pub fn lab(&self) -> Option<&Lab> {
+        match &self.phase {
+            Phase::Lab(s) => Some(&s.lab),
+            Phase::Identity(_) => None,
+        }
+    }
+
+    /// The identity screen's message; `None` once the lab started.
+    #[must_use]
+    pub fn identity_error(&self) -> Option<&str> {
+        match &self.phase {
+            Phase::Identity(s) => s.error.as_deref(),
+            Phase::Lab(_) => None,
+        }
+    }
+
+    /// Whether the program should end now.
+    #[must_use]
+    pub fn exit_requested(&self) -> bool {
+        self.exit
+    }
+
+    /// Whether the list of keys is shown.
+    #[must_use]
+    pub fn help_shown(&self) -> bool {
+        self.help
+    }
+
+    /// The note shown above the status line, if any.
+    #[must_use]
+    pub fn note(&self) -> Option<&str> {
+        match &self.phase {
+            Phase::Lab(s) => s.note.as_deref(),
+            Phase::Identity(_) => None,
+        }
+    }
+
+    /// The control Tab has selected on a scene step.
+    #[must_use]
+    pub fn selected_item(&self) -> Option<Item> {
+        match &self.phase {
+            Phase::Lab(s) => s.items().get(s.selected).copied(),
+            Phase::Identity(_) => None,
+        }
+    }
+
+    /// Where `slot` of the current step was drawn in the last frame
+    /// (`None`: the step's or question's own figure; `Some('A')`: panel or
+    /// choice A).
+    #[must_use]
+    pub fn picture_area(&self, slot: Slot) -> Option<Rect> {
+        match &self.phase {
+            Phase::Lab(s) => s.pictures.area(slot),
+            Phase::Identity(_) => None,
+        }
+    }
+
+    /// How many pictures were rendered so far.
+    #[must_use]
+    pub fn renders(&self) -> u64 {
+        match &self.phase {
+            Phase::Lab(s) => s.pictures.renders(),
+            Phase::Identity(_) => 0,
+        }
+    }
+
+    /// What keys mean now.
+    #[must_use]
+    pub fn key_mode(&self) -> KeyMode {
+        match &self.phase {
+            Phase::Identity(_) => KeyMode::Identity,
+            Phase::Lab(_) if self.help => KeyMode::Help,
+            Phase::Lab(s) if s.confirm_reset.is_some() => KeyMode::Confirm,
+            Phase::Lab(s) => KeyMode::Lab {
+                number: s
+                    .lab
+                    .current_question()
+                    .is_some_and(|q| q.instance.numeric.is_some()),
+            },
+        }
+    }
+
+    /// The lab actions `key` would apply now, without applying them (for
+    /// tests of the key map).
+    #[must_use]
+    pub fn actions_for(&self, key: KeyEvent) -> Vec<LabAction> {
+        let Some(cmd) = keys::command(key, self.key_mode()) else {
+            return Vec::new();
+        };
+        match &self.phase {
+            Phase::Lab(s) if !self.help => s.plan(cmd),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Handles one key press.
+    pub fn key(&mut self, key: KeyEvent) {
+        if let Some(cmd) = keys::command(key, self.key_mode()) {
+            self.command(cmd);
+        }
+    }
+
+    /// Carries out one command.
+    pub fn command(&mut self, cmd: Command) {
+        if self.help {
+            // Any key closes the list; Ctrl-C still quits.
+            self.help = false;
+            if cmd != Command::Quit {
+                return;
+            }
+        }
+        match &mut self.phase {
+            Phase::Identity(screen) => match cmd {
+                Command::Quit => self.exit = true,
+                Command::Type(c) => {
+                    screen.typed.push(c);
+                    screen.error = None;
+                }
+                Command::Erase => {
+                    screen.typed.pop();
+                }
+                Command::Submit => {
+                    let typed = screen.typed.clone();
+                    self.start(&typed);
+                }
+                _ => {}
+            },
+            Phase::Lab(session) => match cmd {
+                Command::Help => self.help = true,
+                Command::Quit => {
+                    if session.quit() {
+                        self.exit = true;
+                    }
+                }
+                cmd => session.command(cmd),
+            },
+        }
+    }
+
+    /// Ends the session at once (SIGTERM, a closed terminal): `session_end`
+    /// is recorded; unsaved events stay held by the recorder.
+    pub fn terminate(&mut self) {
+        if let Phase::Lab(s) = &mut self.phase
+            && !s.quitting
+        {
+            s.quitting = true;
+            s.apply(LabAction::Quit);
+        }
+        self.exit = true;
+    }
+
+    /// Starts the session as `typed`, or says on the identity screen why not.
+    fn start(&mut self, typed: &str) {
+        let Phase::Identity(screen) = &mut self.phase else {
+            return;
+        };
+        let id = match valid_student_id(typed) {
+            Ok(id) => id,
+            Err(e) => {
+                screen.error = Some(e);
+                return;
+            }
+        };
+        let Some(pending) = screen.pending.take() else {
+            return;
+        };
+        let Pending {
+            course,
+            lesson,
+            step,
+            recorder,
+        } = pending;
+        let recorder = match recorder(&id) {
+            Ok(r) => r,
+            Err(e) => {
+                screen.error = Some(format!(
+                    "The participation log could not be opened, so the lab cannot \
+                     record your work: {e}. Quit (Esc) and start it again, or ask \
+                     your instructor."
+                ));
+                return;
+            }
+        };
+        self.phase = Phase::Lab(Box::new(Session::new(course, &id, recorder, lesson, step)));
+    }
+}
+
+impl Session {
+    fn new(
+        course: Course,
+        student: &str,
+        recorder: Box<dyn Recorder + Send>,
+        lesson: Option<String>,
+        step: Option<usize>,
+    ) -> Self {
+        let index = lesson
+            .as_ref()
+            .map(|id| course.lessons.iter().position(|l| &l.id == id));
+        let (lab, out) = CourseLab::new(
+            course,
+            student,
+            &new_session_id(),
+            recorder,
+            SystemClock::default(),
+        );
+        let progress = lab.earlier_progress().clone();
+        let mut session = Self {
+            lab,
+            log: LogState::Saved,
+            feedback: HashMap::new(),
+            answered: HashSet::new(),
+            progress,
+            typed: HashMap::new(),
+            pictures: Pictures::default(),
+            note: None,
+            quitting: false,
+            confirm_reset: None,
+            selected: 0,
+            scroll: 0,
+            scroll_to_end: false,
+            hints: HashSet::new(),
+        };
+        session.noted(out);
+        let open = match (index, &lesson) {
+            (Some(Some(i)), _) => i,
+            (Some(None), Some(id)) => {
+                session.note = Some(format!("There is no lesson '{id}'; opened the first."));
+                0
+            }
+            _ => 0,
+        };
+        session.apply(LabAction::OpenLesson(open));
+        if let Some(s) = step {
+            let steps = session.lab.current_lesson().steps.len();
+            if s < steps {
+                session.apply(LabAction::GoToStep(s));
+            } else {
+                session.note = Some(format!(
+                    "This lesson has steps 0 to {}; opened step 0.",
+                    steps.saturating_sub(1)
+                ));
+            }
+        }
+        session
+    }
+
+    /// The current scene step's controls, in Tab order: its parameters as
+    /// the lesson lists them, the switches it offers, the exposure.
+    pub(super) fn items(&self) -> Vec<Item> {
+        let Step::Scene { params: ps, .. } = self.lab.current_step() else {
+            return Vec::new();
+        };
+        let mut v: Vec<Item> = ps.iter().map(|p| Item::Param(p.param)).collect();
+        if self.lab.offers(Control::Terms) {
+            v.extend(Term::ALL.map(Item::Term));
+        }
+        if self.lab.offers(Control::Model) {
+            v.push(Item::Model);
+        }
+        if self.lab.offers(Control::Shading) {
+            v.push(Item::Shading);
+        }
+        v.push(Item::Exposure);
+        v
+    }
+
+    /// The lab actions a command asks for, read from the current state.
+    pub(super) fn plan(&self, cmd: Command) -> Vec<LabAction> {
+        let lab = &self.lab;
+        let (lesson, step) = lab.position();
+        let steps = lab.current_lesson().steps.len();
+        let lessons = lab.course().lessons.len();
+        match cmd {
+            Command::NextStep if step + 1 < steps => vec![LabAction::NextStep],
+            // On the last step → goes on to the next lesson, as the
+            // window's "Next lesson →" does.
+            Command::NextStep | Command::NextLesson if lesson + 1 < lessons => {
+                vec![LabAction::OpenLesson(lesson + 1)]
+            }
+            Command::PrevStep if step > 0 => vec![LabAction::PrevStep],
+            Command::PrevLesson if lesson > 0 => vec![LabAction::OpenLesson(lesson - 1)],
+            Command::Adjust(n) => self.adjust(n).into_iter().collect(),
+            Command::MoveLight { right, up } => self.move_light(right, up).into_iter().collect(),
+            Command::ResetScene if lab.current_scene().is_some() => vec![LabAction::ResetScene],
+            Command::Choose(i) if lab.current_question().is_some() => vec![LabAction::Choose(i)],
+            Command::Submit if lab.current_question().is_some() => {
+                let mut v = Vec::new();
+                if let Some(x) = self.typed_number() {
+                    v.push(LabAction::EnterNumber(x));
+                }
+                v.push(LabAction::Submit);
+                v
+            }
+            Command::Type(_) | Command::Erase => {
+                let mut text = self.typed.get(&(lesson, step)).cloned().unwrap_or_default();
+                edit(&mut text, cmd);
+                parse_number(&text)
+                    .map(LabAction::EnterNumber)
+                    .into_iter()
+                    .collect()
+            }
+            Command::Yes => self
+                .confirm_reset
+                .iter()
+                .map(|id| LabAction::Reset {
+                    lesson: Some(id.clone()),
+                    confirmed: true,
+                })
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The typed numeric answer of the current step, if it is a number.
+    fn typed_number(&self) -> Option<f64> {
+        self.typed
+            .get(&self.lab.position())
+            .and_then(|t| parse_number(t))
+    }
+
+    /// The action that changes the selected control by `n` of its steps.
+    fn adjust(&self, n: i32) -> Option<LabAction> {
+        let lab = &self.lab;
+        let item = *self.items().get(self.selected)?;
+        let Step::Scene { params: ps, .. } = lab.current_step() else {
+            return None;
+        };
+        Some(match item {
+            Item::Param(kind) => {
+                let p = ps.iter().find(|p| p.param == kind)?;
+                let v = params::get(lab.current_scene()?, kind)?;
+                // On the slider's grid (min + k·step), as the window's
+                // slider snaps; the lab clamps to the range.
+                let k = ((v - p.min) / p.step).round() + n as f32;
+                LabAction::SetParam(kind, p.min + k * p.step)
+            }
+            Item::Term(t) => LabAction::SetTerm(t, !lab.terms().get(t)),
+            Item::Model => {
+                let m = lab.current_scene()?.model;
+                LabAction::SetModel(cycle(&Model::ALL, m, n))
+            }
+            Item::Shading => {
+                let s = lab.current_scene()?.object.mesh.as_ref()?.shading;
+                LabAction::SetShading(cycle(&SHADINGS, s, n))
+            }
+            Item::Exposure => {
+                // Thirds of a stop, on the grid 2^(k/3).
+                let k = (3.0 * lab.exposure().log2()).round() + n as f32;
+                LabAction::SetExposure((k / 3.0).exp2())
+            }
+        })
+    }
+
+    /// The action that turns the light `right` and `up` steps as seen in
+    /// the picture: about the camera's up axis (left/right) and its right
+    /// axis (up/down), so "up" moves the light up the picture whatever its
+    /// azimuth.
+    fn move_light(&self, right: i32, up: i32) -> Option<LabAction> {
+        let lab = &self.lab;
+        if !lab.light_movable() {
+            return None;
+        }
+        let scene = lab.current_scene()?;
+        let az = params::get(scene, crate::lesson::ParamKind::LightAz)?;
+        let el = params::get(scene, crate::lesson::ParamKind::LightEl)?;
+        let frame = scene.camera.frame(1.0);
+        let step = f64::from(keys::LIGHT_STEP_DEG).to_radians();
+        let mut d = az_el_to_dir(az, el).as_dvec3();
+        d = rotate(d, frame.up, step * f64::from(right));
+        d = rotate(d, frame.right, -step * f64::from(up));
+        let (az, el) = dir_to_az_el(d.as_vec3());
+        Some(LabAction::SetLight { az, el })
+    }
+
+    /// Applies `action` and keeps what the student must see of the outcome.
+    pub(super) fn apply(&mut self, action: LabAction) {
+        let position = self.lab.position();
+        let attempts = self.lab.current_question().map(|q| q.attempts);
+        let submitting = action == LabAction::Submit;
+        let out = self.lab.apply(action);
+        if submitting {
+            self.after_submit(position, attempts, &out);
+        }
+        self.noted(out);
+        if self.lab.position() != position {
+            self.note = None;
+            self.selected = 0;
+            self.scroll = 0;
+        }
+    }
+
+    fn after_submit(&mut self, position: (usize, usize), attempts: Option<u32>, out: &LabOutcome) {
+        let answered = self
+            .lab
+            .current_question()
+            .is_some_and(|q| Some(q.attempts) > attempts);
+        if !answered {
+            return;
+        }
+        let l = self.lab.current_lesson();
+        if let Some(q) = l.steps[position.1].question() {
+            self.answered.insert((l.id.clone(), q.id.clone()));
+        }
+        if let LabOutcome::Graded(f) = out {
+            self.feedback.insert(position, f.clone());
+            self.scroll_to_end = true;
+            if let Some(m) = &f.log_error {
+                self.log = LogState::Unsaved(m.clone());
+                self.note = Some(
+                    "Your answer was taken, but it is not saved yet (see the log state \
+                     below); the lab keeps retrying."
+                        .into(),
+                );
+            }
+        }
+    }
+
+    fn noted(&mut self, out: LabOutcome) {
+        match out {
+            LabOutcome::LogError(m) => self.log = LogState::Unsaved(m),
+            _ if !self.lab.has_unsaved() => self.log = LogState::Saved,
+            _ => {}
+        }
+    }
+
+    /// q: ends the session (`session_end`); with events still unsaved the
+    /// first q is held back and the student warned. Whether to exit.
+    fn quit(&mut self) -> bool {
+        if self.quitting {
+            return true;
+        }
+        self.quitting = true;
+        self.apply(LabAction::Quit);
+        if self.lab.has_unsaved() {
+            self.note = Some(
+                "Some of your work is not saved in the log yet. Press q again to quit anyway."
+                    .into(),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn command(&mut self, cmd: Command) {
+        let position = self.lab.position();
+        match cmd {
+            Command::NextItem | Command::PrevItem => {
+                let n = self.items().len();
+                if n > 0 {
+                    self.selected = if cmd == Command::NextItem {
+                        (self.selected + 1) % n
+                    } else {
+                        (self.selected + n - 1) % n
+                    };
+                }
+                return;
+            }
+            Command::Scroll(d) => {
+                self.scroll = match d {
+                    i32::MIN => 0,
+                    i32::MAX => u16::MAX,
+                    d => {
+                        let s = i32::from(self.scroll).saturating_add(d);
+                        u16::try_from(s.max(0)).unwrap_or(u16::MAX)
+                    }
+                };
+                return;
+            }
+            Command::ToggleHint => {
+                let has_hint = self
+                    .lab
+                    .current_step()
+                    .question()
+                    .is_some_and(|q| q.hint.is_some());
+                if has_hint && !self.hints.remove(&position) {
+                    self.hints.insert(position);
+                }
+                return;
+            }
+            Command::ResetLesson => {
+                self.confirm_reset = Some(self.lab.current_lesson().id.clone());
+                return;
+            }
+            Command::No => {
+                self.confirm_reset = None;
+                return;
+            }
+            Command::MoveLight { .. } if !self.lab.light_movable() => {
+                self.note = Some("This step does not let you move the light.".into());
+                return;
+            }
+            _ => {}
+        }
+        let actions = self.plan(cmd);
+        match cmd {
+            Command::Type(_) | Command::Erase => {
+                let text = self.typed.entry(position).or_default();
+                edit(text, cmd);
+            }
+            Command::Yes => {
+                if let Some(id) = self.confirm_reset.take() {
+                    self.answered.retain(|(l, _)| *l != id);
+                    self.progress.remove(&id);
+                    self.feedback.clear();
+                }
+            }
+            _ => {}
+        }
+        for a in actions {
+            self.apply(a);
+        }
+    }
+
+    /// Whether every question of `lesson` has been answered (in this
+    /// session or before); never for a lesson without questions.
+    pub(super) fn complete(&self, lesson: &Lesson) -> bool {
+        let mut questions = lesson.steps.iter().filter_map(Step::question).peekable();
+        questions.peek().is_some() && questions.all(|q| self.is_answered(lesson, q))
+    }
+
+    fn is_answered(&self, lesson: &Lesson, q: &Question) -> bool {
+        self.answered.contains(&(lesson.id.clone(), q.id.clone()))
+            || self
+                .progress
+                .get(&lesson.id)
+                .is_some_and(|p| p.answered.contains(&q.id))
+    }
+
+    /// (answered, total) questions of the course.
+    pub(super) fn overall(&self) -> (usize, usize) {
+        let mut answered = 0;
+        let mut total = 0;
+        for l in &self.lab.course().lessons {
+            for q in l.steps.iter().filter_map(Step::question) {
+                total += 1;
+                answered += usize::from(self.is_answered(l, q));
+            }
+        }
+        (answered, total)
+    }
+}
+
+/// `text` after a typing command.
+fn edit(text: &mut String, cmd: Command) {
+    match cmd {
+        Command::Type(c) if text.chars().count() < 32 => text.push(c),
+        Command::Erase => {
+            text.pop();
+        }
+        _ => {}
+    }
+}
+
+/// The element `n` places after `current` in `all` (before, if negative),
+/// wrapping around.
+fn cycle<T: Copy + PartialEq>(all: &[T], current: T, n: i32) -> T {
+    let len = all.len() as i64;
+    let i = all.iter().position(|&x| x == current).unwrap_or(0) as i64;
+    let j = (i + i64::from(n.signum())).rem_euclid(len.max(1));
+    all.get(j as usize).copied().unwrap_or(current)
+}
+
+/// `v` turned by `angle` radians about the unit axis `k` (Rodrigues).
+fn rotate(v: DVec3, k: DVec3, angle: f64) -> DVec3 {
+    let (s, c) = angle.sin_cos();
+    v * c + k.cross(v) * s + k * k.dot(v) * (1.0 - c)
+}
+
+/// A typed number: '.' or ',' as the decimal mark, spaces ignored.
+#[must_use]
+pub fn parse_number(s: &str) -> Option<f64> {
+    let t: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+    let t = t.replace(',', ".");
+    t.parse::<f64>().ok().filter(|x| x.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_take_either_decimal_mark() {
+        assert_eq!(parse_number(" 0,5 "), Some(0.5));
+        assert_eq!(parse_number("1 000.25"), Some(1000.25));
+        assert_eq!(parse_number("-1e3"), Some(-1000.0));
+        assert_eq!(parse_number("NaN"), None);
+        assert_eq!(parse_number(""), None);
+    }
+
+    #[test]
+    fn cycling_wraps_both_ways() {
+        let all = [1, 2, 3];
+        assert_eq!(cycle(&all, 1, 1), 2);
+        assert_eq!(cycle(&all, 3, 1), 1);
+        assert_eq!(cycle(&all, 1, -10), 3);
+    }
+
+    #[test]
+    fn rotation_about_up_moves_a_head_on_light_right() {
+        let d = rotate(DVec3::Z, DVec3::Y, 90f64.to_radians());
+        assert!((d - DVec3::X).length() < 1e-12, "{d}");
+        let d = rotate(DVec3::Z, DVec3::X, -90f64.to_radians());
+        assert!((d - DVec3::Y).length() < 1e-12, "{d}");
+    }
+}
