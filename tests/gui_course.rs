@@ -645,7 +645,7 @@ fn shift_arrows_move_the_light() {
     h.key_press_modifiers(egui::Modifiers::SHIFT, Key::ArrowRight);
     h.run();
     let scene = lab_scene(&h);
-    let (az, el) = shadelab::app::nudge_light(&lesson_scene, shadelab::gui::KEY_LIGHT_STEP, 0.0)
+    let (az, el) = shadelab::app::turn_light(&lesson_scene, shadelab::gui::KEY_LIGHT_STEP, 0.0)
         .expect("a light");
     let (got_az, got_el) = light_az_el(&scene);
     assert!(

@@ -538,6 +538,56 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         &self.earlier
     }
 
+    /// Whether the question at `step` of lesson `lesson` (indices) has been
+    /// answered: in this session, or in an earlier one since the lesson was
+    /// last reset. False for a step that is not a question.
+    #[must_use]
+    pub fn answered(&self, lesson: usize, step: usize) -> bool {
+        let Some(l) = self.course.lessons.get(lesson) else {
+            return false;
+        };
+        let Some(q) = l.steps.get(step).and_then(Step::question) else {
+            return false;
+        };
+        self.questions
+            .get(&(lesson, step))
+            .is_some_and(|s| s.attempts > 0)
+            || self
+                .earlier
+                .get(&l.id)
+                .is_some_and(|p| p.answered.contains(&q.id))
+    }
+
+    /// Whether every question of lesson `lesson` (index) has been answered
+    /// (see [`Self::answered`]); never for a lesson without questions: the
+    /// lesson list's ● mark.
+    #[must_use]
+    pub fn lesson_done(&self, lesson: usize) -> bool {
+        let Some(l) = self.course.lessons.get(lesson) else {
+            return false;
+        };
+        let mut steps = (0..l.steps.len())
+            .filter(|&s| l.steps[s].question().is_some())
+            .peekable();
+        steps.peek().is_some() && steps.all(|s| self.answered(lesson, s))
+    }
+
+    /// (answered, total) questions of the course: the progress bar.
+    #[must_use]
+    pub fn questions_answered(&self) -> (usize, usize) {
+        let mut answered = 0;
+        let mut total = 0;
+        for (i, l) in self.course.lessons.iter().enumerate() {
+            for (s, step) in l.steps.iter().enumerate() {
+                if step.question().is_some() {
+                    total += 1;
+                    answered += usize::from(self.answered(i, s));
+                }
+            }
+        }
+        (answered, total)
+    }
+
     /// The lesson (index) this student last viewed in an earlier session,
     /// if it is still in the course: where the lab reopens.
     #[must_use]

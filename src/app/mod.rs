@@ -436,29 +436,29 @@ pub fn light_toward(scene: &Scene, x: f64, y: f64) -> Option<(f32, f32)> {
     Some(dir_to_az_el(n.as_vec3()))
 }
 
-/// The light of `scene` moved by (dx, dy) in the image plane, as
-/// (azimuth, elevation) in degrees: its direction's components along the
-/// view's right and up shift, and it stays on its side (in front of or
-/// behind the object), reaching the rim at most. What the arrow keys do, so
-/// that → moves the highlight right in any view. `None` without a light.
+/// How far one press of a light key (Shift+arrow in the window, Shift+arrow
+/// or i j k m in the terminal) turns the light, degrees.
+pub const LIGHT_KEY_STEP_DEG: f64 = 5.0;
+
+/// The light of `scene` turned `right_deg` and `up_deg` degrees as seen in
+/// the picture, as (azimuth, elevation) in degrees: about the camera's up
+/// axis (left and right), then about its right axis (up and down), so that
+/// "up" moves the highlight up the picture in any view and at any azimuth.
+/// What the light keys of both front ends do. `None` without a light.
 #[must_use]
-pub fn nudge_light(scene: &Scene, dx: f64, dy: f64) -> Option<(f32, f32)> {
+pub fn turn_light(scene: &Scene, right_deg: f64, up_deg: f64) -> Option<(f32, f32)> {
     use crate::lesson::{ParamKind, params};
+    /// `v` turned by `angle` radians about the unit axis `k` (Rodrigues).
+    fn rotate(v: DVec3, k: DVec3, angle: f64) -> DVec3 {
+        let (s, c) = angle.sin_cos();
+        v * c + k.cross(v) * s + k * k.dot(v) * (1.0 - c)
+    }
     let az = params::get(scene, ParamKind::LightAz)?;
     let el = params::get(scene, ParamKind::LightEl)?;
-    let l = az_el_to_dir(az, el).as_dvec3();
     let frame = scene.camera.frame(1.0);
-    let (x, y, z) = (
-        l.dot(frame.right) + dx,
-        l.dot(frame.up) + dy,
-        l.dot(frame.back),
-    );
-    let r2 = x * x + y * y;
-    let d = if r2 >= 1.0 {
-        (frame.right * x + frame.up * y) / r2.sqrt()
-    } else {
-        frame.right * x + frame.up * y + frame.back * (1.0 - r2).sqrt().copysign(z)
-    };
+    let mut d = az_el_to_dir(az, el).as_dvec3();
+    d = rotate(d, frame.up, right_deg.to_radians());
+    d = rotate(d, frame.right, -up_deg.to_radians());
     Some(dir_to_az_el(d.try_normalize()?.as_vec3()))
 }
 
@@ -487,6 +487,39 @@ mod tests {
     /// A small lab, so the tests that render stay quick.
     fn small_lab() -> SphereLab {
         SphereLab::with_settings(RenderSettings::new(24, 24)).expect("valid settings")
+    }
+
+    /// The light keys turn the light as seen in the picture: from head-on,
+    /// "right" by 90° puts it at the picture's right, "up" by 90° at its
+    /// top, in the default view and in one from the side.
+    #[test]
+    fn turning_the_light_follows_the_picture() {
+        for (view_az, view_el) in [(0.0, 90.0), (60.0, 20.0)] {
+            let mut scene = Scene::default();
+            scene.camera.view_az = view_az;
+            scene.camera.view_el = view_el;
+            let frame = scene.camera.frame(1.0);
+            let (az, el) = dir_to_az_el(frame.back.as_vec3());
+            crate::lesson::params::set(&mut scene, crate::lesson::ParamKind::LightEl, el);
+            crate::lesson::params::set(&mut scene, crate::lesson::ParamKind::LightAz, az);
+            for (right, up, want) in [(90.0, 0.0, frame.right), (0.0, 90.0, frame.up)] {
+                let (az, el) = turn_light(&scene, right, up).expect("a light");
+                let got = az_el_to_dir(az, el).as_dvec3();
+                assert!(
+                    (got - want).length() < 1e-4,
+                    "view ({view_az}, {view_el}), turn ({right}, {up}): {got} against {want}"
+                );
+            }
+            // Five degrees a press, whichever way.
+            let (az, el) = turn_light(&scene, LIGHT_KEY_STEP_DEG, 0.0).expect("a light");
+            let turned = az_el_to_dir(az, el)
+                .as_dvec3()
+                .dot(frame.back)
+                .clamp(-1.0, 1.0)
+                .acos()
+                .to_degrees();
+            assert!((turned - LIGHT_KEY_STEP_DEG).abs() < 1e-3, "{turned}");
+        }
     }
 
     #[test]

@@ -14,11 +14,9 @@ pub use scene::{COPY_EQUATION_LABEL, EXPOSURE_LABEL, KEY_LIGHT_STEP, SCENE_IMAGE
 
 use super::LaunchOptions;
 use crate::app::identity::{new_session_id, valid_student_id};
-use crate::app::{
-    CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, Recorder, SystemClock, nudge_light,
-};
+use crate::app::{CourseLab, Feedback, LabAction, LabOutcome, Recorder, SystemClock, turn_light};
 use crate::lesson::{
-    self, Answer, Course, Figure, LABELS, Lesson, Param, ParamKind, Question, Step, params,
+    self, Answer, Course, Figure, LABELS, Param, ParamKind, Question, Step, params,
 };
 use crate::render::slides::DiagramRequest;
 use crate::render::{RenderSettings, Renderer, Scene};
@@ -29,7 +27,7 @@ use egui::{
     TextureHandle, TextureOptions, Vec2, WidgetInfo, pos2,
 };
 use scene::SceneStep;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// The lab a course window drives.
@@ -89,7 +87,6 @@ struct Pending {
     lesson: Option<String>,
     step: Option<usize>,
     recorder: RecorderFactory,
-    progress: HashMap<String, LessonProgress>,
 }
 
 struct IdentityScreen {
@@ -197,10 +194,6 @@ struct Session {
     log: LogState,
     /// The last feedback per (lesson, step).
     feedback: HashMap<(usize, usize), Feedback>,
-    /// Questions answered in this session, as (lesson id, question id).
-    answered: HashSet<(String, String)>,
-    /// Progress from earlier sessions, by lesson id (the caller's).
-    progress: HashMap<String, LessonProgress>,
     /// A numeric answer's text as typed, per (lesson, step).
     typed: HashMap<(usize, usize), String>,
     pictures: Pictures,
@@ -234,18 +227,6 @@ impl CourseView {
     /// screen (the caller reads it, so tests need no config folder).
     #[must_use]
     pub fn new(opts: LaunchOptions, last_student: Option<String>) -> Self {
-        Self::with_progress(opts, last_student, HashMap::new())
-    }
-
-    /// [`Self::new`] with the student's progress from earlier sessions (by
-    /// lesson id, as [`crate::app::progress`] computes it from the log), for
-    /// the lesson marks and the progress bar.
-    #[must_use]
-    pub fn with_progress(
-        opts: LaunchOptions,
-        last_student: Option<String>,
-        progress: HashMap<String, LessonProgress>,
-    ) -> Self {
         let LaunchOptions {
             student,
             course,
@@ -265,7 +246,6 @@ impl CourseView {
                     lesson,
                     step,
                     recorder,
-                    progress,
                 }),
                 focus_requested: false,
             }),
@@ -421,7 +401,6 @@ impl CourseView {
             lesson,
             step,
             recorder,
-            progress,
         } = pending;
         let recorder = match recorder(&id) {
             Ok(r) => r,
@@ -434,9 +413,7 @@ impl CourseView {
                 return;
             }
         };
-        self.phase = Phase::Lab(Box::new(Session::new(
-            course, &id, recorder, lesson, step, progress,
-        )));
+        self.phase = Phase::Lab(Box::new(Session::new(course, &id, recorder, lesson, step)));
     }
 }
 
@@ -560,7 +537,6 @@ impl Session {
         recorder: Box<dyn Recorder + Send>,
         lesson: Option<String>,
         step: Option<usize>,
-        progress: HashMap<String, LessonProgress>,
     ) -> Self {
         let index = lesson
             .as_ref()
@@ -572,17 +548,10 @@ impl Session {
             recorder,
             SystemClock::default(),
         );
-        // The log's earlier sessions (read by the core), beside the caller's.
-        let mut progress = progress;
-        for (id, p) in lab.earlier_progress() {
-            progress.entry(id.clone()).or_insert_with(|| p.clone());
-        }
         let mut session = Self {
             lab,
             log: LogState::Saved,
             feedback: HashMap::new(),
-            answered: HashSet::new(),
-            progress,
             typed: HashMap::new(),
             pictures: Pictures {
                 renderer: Renderer::new(),
@@ -650,10 +619,6 @@ impl Session {
         if !answered {
             return;
         }
-        let l = self.lab.current_lesson();
-        if let Some(q) = l.steps[position.1].question() {
-            self.answered.insert((l.id.clone(), q.id.clone()));
-        }
         if let LabOutcome::Graded(f) = out {
             self.feedback.insert(position, f.clone());
             self.fresh_feedback = true;
@@ -674,35 +639,6 @@ impl Session {
             _ if !self.lab.has_unsaved() => self.log = LogState::Saved,
             _ => {}
         }
-    }
-
-    /// Whether every question of `lesson` has been answered (in this
-    /// session or, by the caller's progress, before); never for a lesson
-    /// without questions.
-    fn complete(&self, lesson: &Lesson) -> bool {
-        let mut questions = lesson.steps.iter().filter_map(Step::question).peekable();
-        questions.peek().is_some() && questions.all(|q| self.is_answered(lesson, q))
-    }
-
-    fn is_answered(&self, lesson: &Lesson, q: &Question) -> bool {
-        self.answered.contains(&(lesson.id.clone(), q.id.clone()))
-            || self
-                .progress
-                .get(&lesson.id)
-                .is_some_and(|p| p.answered.contains(&q.id))
-    }
-
-    /// (answered, total) questions of the course.
-    fn overall(&self) -> (usize, usize) {
-        let mut answered = 0;
-        let mut total = 0;
-        for l in &self.lab.course().lessons {
-            for q in l.steps.iter().filter_map(Step::question) {
-                total += 1;
-                answered += usize::from(self.is_answered(l, q));
-            }
-        }
-        (answered, total)
     }
 
     fn show(&mut self, ui: &mut egui::Ui) {
@@ -749,7 +685,7 @@ impl Session {
                 ] {
                     if i.key_pressed(key)
                         && let Some(scene) = self.lab.current_scene()
-                        && let Some((az, el)) = nudge_light(scene, dx, dy)
+                        && let Some((az, el)) = turn_light(scene, dx, dy)
                     {
                         actions.push(LabAction::SetLight { az, el });
                     }
@@ -815,7 +751,7 @@ impl Session {
         ui.horizontal(|ui| {
             ui.label(RichText::new(format!("Student: {}", self.lab.student())).strong());
             ui.separator();
-            let (answered, total) = self.overall();
+            let (answered, total) = self.lab.questions_answered();
             let fraction = if total == 0 {
                 0.0
             } else {
@@ -879,7 +815,11 @@ impl Session {
             .auto_shrink([false, false])
             .show(ui, |ui| {
                 for (i, l) in self.lab.course().lessons.iter().enumerate() {
-                    let mark = if self.complete(l) { "●" } else { "○" };
+                    let mark = if self.lab.lesson_done(i) {
+                        "●"
+                    } else {
+                        "○"
+                    };
                     let text = format!("{mark} {}. {}", i + 1, l.title);
                     let row = ui
                         .selectable_label(i == current, text)
@@ -925,16 +865,6 @@ impl Session {
                             lesson: which.clone(),
                             confirmed: true,
                         });
-                        match &which {
-                            Some(id) => {
-                                self.answered.retain(|(l, _)| l != id);
-                                self.progress.remove(id);
-                            }
-                            None => {
-                                self.answered.clear();
-                                self.progress.clear();
-                            }
-                        }
                         self.feedback.clear();
                         self.confirm_reset = None;
                     }

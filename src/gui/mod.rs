@@ -242,10 +242,13 @@ impl Watch {
 
 /// `SHADELAB_FRAME_LOG=FILE` appends, per frame, the milliseconds the
 /// view took (rendering and uploading pictures included), the pictures
-/// rendered so far and whether the light was being dragged: how the frame
-/// time while dragging is measured.
+/// rendered so far, whether the light was being dragged (1 or 0) and the
+/// milliseconds since the previous frame began (its frame time, painting
+/// included; 0 on the first): how the frame time while dragging is
+/// measured.
 struct FrameLog {
     out: std::io::BufWriter<std::fs::File>,
+    last: Option<std::time::Instant>,
 }
 
 impl FrameLog {
@@ -258,6 +261,7 @@ impl FrameLog {
             .ok()?;
         Some(Self {
             out: std::io::BufWriter::new(file),
+            last: None,
         })
     }
 }
@@ -273,12 +277,15 @@ impl eframe::App for LabApp {
         self.view.show(ui);
         if let Some(log) = &mut self.frame_log {
             use std::io::Write as _;
+            let interval = log.last.map_or(0.0, |t| (start - t).as_secs_f64() * 1e3);
+            log.last = Some(start);
             let _ = writeln!(
                 log.out,
-                "{:.3} {} {}",
+                "{:.3} {} {} {:.3}",
                 start.elapsed().as_secs_f64() * 1e3,
                 self.view.renders(),
-                u8::from(self.view.dragging())
+                u8::from(self.view.dragging()),
+                interval
             );
             let _ = log.out.flush();
         }

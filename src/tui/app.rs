@@ -6,14 +6,11 @@
 use super::keys::{self, Command, KeyMode};
 use super::picture::{ColourMode, Pictures, Slot};
 use crate::app::identity::{new_session_id, valid_student_id};
-use crate::app::{
-    CourseLab, Feedback, LabAction, LabOutcome, LessonProgress, Recorder, SystemClock, Term,
-};
-use crate::lesson::{Control, Course, Lesson, Question, Step, params};
+use crate::app::{CourseLab, Feedback, LabAction, LabOutcome, Recorder, SystemClock, Term};
+use crate::lesson::{Control, Course, Step, params};
 use crate::render::mesh::Shading;
-use crate::shade::{Model, az_el_to_dir, dir_to_az_el};
+use crate::shade::Model;
 use crossterm::event::KeyEvent;
-use glam::DVec3;
 use ratatui::layout::Rect;
 use std::collections::{HashMap, HashSet};
 
@@ -98,10 +95,6 @@ pub(super) struct Session {
     pub(super) log: LogState,
     /// The last feedback per (lesson, step).
     pub(super) feedback: HashMap<(usize, usize), Feedback>,
-    /// Questions answered in this session, as (lesson id, question id).
-    answered: HashSet<(String, String)>,
-    /// Progress from earlier sessions, by lesson id.
-    progress: HashMap<String, LessonProgress>,
     /// A numeric answer's text as typed, per (lesson, step).
     pub(super) typed: HashMap<(usize, usize), String>,
     pub(super) pictures: Pictures,
@@ -363,13 +356,10 @@ impl Session {
             recorder,
             SystemClock::default(),
         );
-        let progress = lab.earlier_progress().clone();
         let mut session = Self {
             lab,
             log: LogState::Saved,
             feedback: HashMap::new(),
-            answered: HashSet::new(),
-            progress,
             typed: HashMap::new(),
             pictures: Pictures::default(),
             note: None,
@@ -520,15 +510,12 @@ impl Session {
         if !lab.light_movable() {
             return None;
         }
-        let scene = lab.current_scene()?;
-        let az = params::get(scene, crate::lesson::ParamKind::LightAz)?;
-        let el = params::get(scene, crate::lesson::ParamKind::LightEl)?;
-        let frame = scene.camera.frame(1.0);
-        let step = f64::from(keys::LIGHT_STEP_DEG).to_radians();
-        let mut d = az_el_to_dir(az, el).as_dvec3();
-        d = rotate(d, frame.up, step * f64::from(right));
-        d = rotate(d, frame.right, -step * f64::from(up));
-        let (az, el) = dir_to_az_el(d.as_vec3());
+        let step = f64::from(keys::LIGHT_STEP_DEG);
+        let (az, el) = crate::app::turn_light(
+            lab.current_scene()?,
+            step * f64::from(right),
+            step * f64::from(up),
+        )?;
         Some(LabAction::SetLight { az, el })
     }
 
@@ -556,10 +543,6 @@ impl Session {
             .is_some_and(|q| Some(q.attempts) > attempts);
         if !answered {
             return;
-        }
-        let l = self.lab.current_lesson();
-        if let Some(q) = l.steps[position.1].question() {
-            self.answered.insert((l.id.clone(), q.id.clone()));
         }
         if let LabOutcome::Graded(f) = out {
             self.feedback.insert(position, f.clone());
@@ -657,46 +640,12 @@ impl Session {
                 let text = self.typed.entry(position).or_default();
                 edit(text, cmd);
             }
-            Command::Yes => {
-                if let Some(id) = self.confirm_reset.take() {
-                    self.answered.retain(|(l, _)| *l != id);
-                    self.progress.remove(&id);
-                    self.feedback.clear();
-                }
-            }
+            Command::Yes if self.confirm_reset.take().is_some() => self.feedback.clear(),
             _ => {}
         }
         for a in actions {
             self.apply(a);
         }
-    }
-
-    /// Whether every question of `lesson` has been answered (in this
-    /// session or before); never for a lesson without questions.
-    pub(super) fn complete(&self, lesson: &Lesson) -> bool {
-        let mut questions = lesson.steps.iter().filter_map(Step::question).peekable();
-        questions.peek().is_some() && questions.all(|q| self.is_answered(lesson, q))
-    }
-
-    fn is_answered(&self, lesson: &Lesson, q: &Question) -> bool {
-        self.answered.contains(&(lesson.id.clone(), q.id.clone()))
-            || self
-                .progress
-                .get(&lesson.id)
-                .is_some_and(|p| p.answered.contains(&q.id))
-    }
-
-    /// (answered, total) questions of the course.
-    pub(super) fn overall(&self) -> (usize, usize) {
-        let mut answered = 0;
-        let mut total = 0;
-        for l in &self.lab.course().lessons {
-            for q in l.steps.iter().filter_map(Step::question) {
-                total += 1;
-                answered += usize::from(self.is_answered(l, q));
-            }
-        }
-        (answered, total)
     }
 }
 
@@ -718,12 +667,6 @@ fn cycle<T: Copy + PartialEq>(all: &[T], current: T, n: i32) -> T {
     let i = all.iter().position(|&x| x == current).unwrap_or(0) as i64;
     let j = (i + i64::from(n.signum())).rem_euclid(len.max(1));
     all.get(j as usize).copied().unwrap_or(current)
-}
-
-/// `v` turned by `angle` radians about the unit axis `k` (Rodrigues).
-fn rotate(v: DVec3, k: DVec3, angle: f64) -> DVec3 {
-    let (s, c) = angle.sin_cos();
-    v * c + k.cross(v) * s + k * k.dot(v) * (1.0 - c)
 }
 
 /// A typed number: '.' or ',' as the decimal mark, spaces ignored.
@@ -753,13 +696,5 @@ mod tests {
         assert_eq!(cycle(&all, 1, 1), 2);
         assert_eq!(cycle(&all, 3, 1), 1);
         assert_eq!(cycle(&all, 1, -10), 3);
-    }
-
-    #[test]
-    fn rotation_about_up_moves_a_head_on_light_right() {
-        let d = rotate(DVec3::Z, DVec3::Y, 90f64.to_radians());
-        assert!((d - DVec3::X).length() < 1e-12, "{d}");
-        let d = rotate(DVec3::Z, DVec3::X, -90f64.to_radians());
-        assert!((d - DVec3::Y).length() < 1e-12, "{d}");
     }
 }

@@ -11,7 +11,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// Degrees the light turns per Shift+arrow (or i/j/k/m) press.
-pub const LIGHT_STEP_DEG: f32 = 5.0;
+pub const LIGHT_STEP_DEG: f32 = crate::app::LIGHT_KEY_STEP_DEG as f32;
 
 /// How many small steps a big step (PgUp/PgDn, H/L) is.
 pub const BIG_STEP: i32 = 10;

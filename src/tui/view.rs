@@ -149,7 +149,7 @@ fn session(f: &mut Frame, area: Rect, s: &mut Session, colour: ColourMode) {
 }
 
 fn header_line(f: &mut Frame, area: Rect, s: &Session) {
-    let (answered, total) = s.overall();
+    let (answered, total) = s.lab.questions_answered();
     let bar_w = 20;
     let filled = (answered * bar_w).checked_div(total).unwrap_or(0);
     let line = Line::from(vec![
@@ -170,7 +170,7 @@ fn lessons(f: &mut Frame, area: Rect, s: &Session) {
     let mut lines = Vec::new();
     let mut current_line = 0;
     for (i, l) in s.lab.course().lessons.iter().enumerate() {
-        let mark = if s.complete(l) { "●" } else { "○" };
+        let mark = if s.lab.lesson_done(i) { "●" } else { "○" };
         let text = format!("{mark} {}. {}", i + 1, l.title);
         let style = if i == current {
             BOLD.add_modifier(Modifier::REVERSED)

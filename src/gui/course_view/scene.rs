@@ -31,10 +31,9 @@ pub const EXPOSURE_LABEL: &str = "exposure";
 /// The accessible name of the inspector's copy button.
 pub const COPY_EQUATION_LABEL: &str = "Copy the equation";
 
-/// How far Shift+arrows move the light per press: its direction's
-/// component along the view's right or up changes by this (about 5° near
-/// head-on).
-pub const KEY_LIGHT_STEP: f64 = 0.08;
+/// How far Shift+arrows turn the light per press, degrees (as seen in the
+/// picture; the terminal's keys turn it as far).
+pub const KEY_LIGHT_STEP: f64 = crate::app::LIGHT_KEY_STEP_DEG;
 
 /// The arrows' colours: N, L, V, R, H as on the slides' overlays.
 fn arrow_colour(label: char) -> Color32 {
