@@ -8,11 +8,13 @@
 
 mod course;
 pub mod identity;
+mod launch;
 
 pub use course::{
     Clock, CourseLab, EXPOSURE_RANGE, Feedback, LabAction, LabOutcome, LessonProgress,
     QuestionState, Recorder, SystemClock, Term, Terms, WithHistory, progress,
 };
+pub use launch::{Lab, LaunchOptions, Pending, RecorderFactory, StartError, Started, start};
 
 use crate::render::{Film, RenderSettings, Renderer, Scene};
 use crate::shade::{Light, Material, Model, az_el_to_dir, dir_to_az_el};

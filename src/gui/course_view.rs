@@ -12,9 +12,9 @@ mod scene;
 
 pub use scene::{COPY_EQUATION_LABEL, EXPOSURE_LABEL, KEY_LIGHT_STEP, SCENE_IMAGE_LABEL};
 
-use super::LaunchOptions;
-use crate::app::identity::{new_session_id, valid_student_id};
-use crate::app::{CourseLab, Feedback, LabAction, LabOutcome, Recorder, SystemClock, turn_light};
+use crate::app::{
+    Feedback, LabAction, LabOutcome, LaunchOptions, Pending, StartError, Started, turn_light,
+};
 use crate::lesson::{
     self, Answer, Course, Figure, LABELS, Param, ParamKind, Question, Step, params,
 };
@@ -30,11 +30,7 @@ use scene::SceneStep;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// The lab a course window drives.
-pub type Lab = CourseLab<Box<dyn Recorder + Send>, SystemClock>;
-
-/// Makes the log recorder once the student is known.
-pub type RecorderFactory = Box<dyn FnOnce(&str) -> Result<Box<dyn Recorder + Send>, String> + Send>;
+pub use crate::app::{Lab, RecorderFactory};
 
 /// The accessible name of the student id field.
 pub const STUDENT_FIELD_LABEL: &str = "Student id";
@@ -79,14 +75,6 @@ pub struct CourseView {
 enum Phase {
     Identity(IdentityScreen),
     Lab(Box<Session>),
-}
-
-/// What the lab needs to start, kept until the student is known.
-struct Pending {
-    course: Course,
-    lesson: Option<String>,
-    step: Option<usize>,
-    recorder: RecorderFactory,
 }
 
 struct IdentityScreen {
@@ -227,13 +215,7 @@ impl CourseView {
     /// screen (the caller reads it, so tests need no config folder).
     #[must_use]
     pub fn new(opts: LaunchOptions, last_student: Option<String>) -> Self {
-        let LaunchOptions {
-            student,
-            course,
-            lesson,
-            step,
-            recorder,
-        } = opts;
+        let (student, pending) = opts.split();
         let given = student.clone();
         let mut view = Self {
             fonts_added: false,
@@ -241,12 +223,7 @@ impl CourseView {
             phase: Phase::Identity(IdentityScreen {
                 typed: student.or(last_student).unwrap_or_default(),
                 error: None,
-                pending: Some(Pending {
-                    course,
-                    lesson,
-                    step,
-                    recorder,
-                }),
+                pending: Some(pending),
                 focus_requested: false,
             }),
         };
@@ -386,34 +363,16 @@ impl CourseView {
         let Phase::Identity(screen) = &mut self.phase else {
             return;
         };
-        let id = match valid_student_id(typed) {
-            Ok(id) => id,
-            Err(e) => {
-                screen.error = Some(e);
-                return;
-            }
-        };
-        let Some(pending) = screen.pending.take() else {
-            return;
-        };
-        let Pending {
-            course,
-            lesson,
-            step,
-            recorder,
-        } = pending;
-        let recorder = match recorder(&id) {
-            Ok(r) => r,
-            Err(e) => {
+        match crate::app::start(&mut screen.pending, typed) {
+            Ok(Some(started)) => self.phase = Phase::Lab(Box::new(Session::new(started))),
+            Ok(None) => {}
+            Err(e @ StartError::InvalidId(_)) => screen.error = Some(e.to_string()),
+            Err(e @ StartError::Log(_)) => {
                 screen.error = Some(format!(
-                    "The participation log could not be opened, so the lab cannot \
-                     record your work: {e}. Close the lab and start it again, or ask \
-                     your instructor."
+                    "{e} Close the lab and start it again, or ask your instructor."
                 ));
-                return;
             }
-        };
-        self.phase = Phase::Lab(Box::new(Session::new(course, &id, recorder, lesson, step)));
+        }
     }
 }
 
@@ -531,23 +490,12 @@ impl IdentityScreen {
 }
 
 impl Session {
-    fn new(
-        course: Course,
-        student: &str,
-        recorder: Box<dyn Recorder + Send>,
-        lesson: Option<String>,
-        step: Option<usize>,
-    ) -> Self {
-        let index = lesson
-            .as_ref()
-            .map(|id| course.lessons.iter().position(|l| &l.id == id));
-        let (lab, out) = CourseLab::new(
-            course,
-            student,
-            &new_session_id(),
-            recorder,
-            SystemClock::default(),
-        );
+    fn new(started: Started) -> Self {
+        let Started {
+            lab,
+            outcomes,
+            note,
+        } = started;
         let mut session = Self {
             lab,
             log: LogState::Saved,
@@ -568,32 +516,13 @@ impl Session {
             scene_ui: scene::SceneUi::default(),
             fresh_feedback: false,
         };
-        session.noted(out);
-        let open = match (index, &lesson) {
-            (Some(Some(i)), _) => i,
-            (Some(None), Some(id)) => {
-                session.note = Some(format!("There is no lesson '{id}'; opened the first."));
-                0
-            }
-            // Where the student left off in an earlier session.
-            _ => session.lab.last_lesson().unwrap_or(0),
-        };
-        session.apply(LabAction::OpenLesson(open));
-        if let Some(s) = step {
-            let steps = session.lab.current_lesson().steps.len();
-            if s < steps {
-                session.apply(LabAction::GoToStep(s));
-            } else {
-                session.note = Some(format!(
-                    "This lesson has steps 0 to {}; opened step 0.",
-                    steps.saturating_sub(1)
-                ));
-            }
+        for out in outcomes {
+            session.noted(out);
         }
+        session.note = note;
         session
     }
 
-    /// Applies `action` and keeps what the student must see of the outcome.
     /// Applies `action` to the lab; whether anything changed.
     fn apply(&mut self, action: LabAction) -> bool {
         let position = self.lab.position();

@@ -11,8 +11,8 @@ pub use course_view::{
 };
 pub use sphere_view::{SPHERE_IMAGE_LABEL, SphereView};
 
+pub use crate::app::LaunchOptions;
 use crate::app::{SphereLab, identity};
-use crate::lesson::Course;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, mpsc};
 
@@ -40,21 +40,6 @@ pub fn run() -> Result<(), eframe::Error> {
     )
 }
 
-/// What the course window starts with.
-pub struct LaunchOptions {
-    /// The student, if the command line named one: no identity screen then
-    /// (unless the id is invalid or the log cannot be opened).
-    pub student: Option<String>,
-    pub course: Course,
-    /// The lesson (by id) to open first; the first lesson if `None`.
-    pub lesson: Option<String>,
-    /// The step of that lesson to open (from 0).
-    pub step: Option<usize>,
-    /// Opens the participation log for a student id; called once, when the
-    /// student is known. Its error is shown on the identity screen.
-    pub recorder: RecorderFactory,
-}
-
 /// What an instructor's launch adds to the window.
 #[derive(Debug, Default, Clone)]
 pub struct WindowOptions {
@@ -76,26 +61,7 @@ const SCREENSHOT_AFTER_FRAMES: u32 = 4;
 /// With [`WindowOptions::screenshot`] the window closes itself after
 /// saving the picture; its error (if saving failed) is returned.
 pub fn run_course(opts: LaunchOptions, window: WindowOptions) -> Result<(), String> {
-    let LaunchOptions {
-        student,
-        course,
-        lesson,
-        step,
-        recorder,
-    } = opts;
-    let recorder: RecorderFactory = Box::new(move |id: &str| {
-        let r = recorder(id)?;
-        // Only a convenience for the next start: a failure costs nothing.
-        let _ = identity::remember_student(id);
-        Ok(r)
-    });
-    let opts = LaunchOptions {
-        student,
-        course,
-        lesson,
-        step,
-        recorder,
-    };
+    let opts = opts.remembering();
     let last = identity::last_student();
     let wanted = window.screenshot.is_some();
     let saved: Arc<Mutex<Option<Result<(), String>>>> = Arc::default();

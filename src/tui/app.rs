@@ -5,34 +5,14 @@
 
 use super::keys::{self, Command, KeyMode};
 use super::picture::{ColourMode, Pictures, Slot};
-use crate::app::identity::{new_session_id, valid_student_id};
-use crate::app::{CourseLab, Feedback, LabAction, LabOutcome, Recorder, SystemClock, Term};
-use crate::lesson::{Control, Course, Step, params};
+use crate::app::{Feedback, LabAction, LabOutcome, Pending, StartError, Started, Term};
+pub use crate::app::{Lab, LaunchOptions, RecorderFactory};
+use crate::lesson::{Control, Step, params};
 use crate::render::mesh::Shading;
 use crate::shade::Model;
 use crossterm::event::KeyEvent;
 use ratatui::layout::Rect;
 use std::collections::{HashMap, HashSet};
-
-/// The lab the terminal drives.
-pub type Lab = CourseLab<Box<dyn Recorder + Send>, SystemClock>;
-
-/// Makes the log recorder once the student is known (the window's type).
-pub type RecorderFactory = Box<dyn FnOnce(&str) -> Result<Box<dyn Recorder + Send>, String> + Send>;
-
-/// What the terminal lab starts with.
-pub struct LaunchOptions {
-    /// The student, if the command line named one: no identity screen then
-    /// (unless the id is invalid or the log cannot be opened).
-    pub student: Option<String>,
-    pub course: Course,
-    /// The lesson (by id) to open first; the first lesson if `None`.
-    pub lesson: Option<String>,
-    /// The step of that lesson to open (from 0).
-    pub step: Option<usize>,
-    /// Opens the participation log for a student id; called once.
-    pub recorder: RecorderFactory,
-}
 
 /// One control of a scene step that Tab selects and +/− change.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,14 +54,6 @@ pub(super) enum Phase {
     Lab(Box<Session>),
 }
 
-/// What the lab needs to start, kept until the student is known.
-struct Pending {
-    course: Course,
-    lesson: Option<String>,
-    step: Option<usize>,
-    recorder: RecorderFactory,
-}
-
 pub(super) struct IdentityScreen {
     pub(super) typed: String,
     pub(super) error: Option<String>,
@@ -120,24 +92,13 @@ impl TuiApp {
     /// screen (the caller reads it, so tests need no config folder).
     #[must_use]
     pub fn new(opts: LaunchOptions, last_student: Option<String>, colour: ColourMode) -> Self {
-        let LaunchOptions {
-            student,
-            course,
-            lesson,
-            step,
-            recorder,
-        } = opts;
+        let (student, pending) = opts.split();
         let given = student.clone();
         let mut app = Self {
             phase: Phase::Identity(IdentityScreen {
                 typed: student.or(last_student).unwrap_or_default(),
                 error: None,
-                pending: Some(Pending {
-                    course,
-                    lesson,
-                    step,
-                    recorder,
-                }),
+                pending: Some(pending),
             }),
             colour,
             help: false,
@@ -307,55 +268,26 @@ impl TuiApp {
         let Phase::Identity(screen) = &mut self.phase else {
             return;
         };
-        let id = match valid_student_id(typed) {
-            Ok(id) => id,
-            Err(e) => {
-                screen.error = Some(e);
-                return;
-            }
-        };
-        let Some(pending) = screen.pending.take() else {
-            return;
-        };
-        let Pending {
-            course,
-            lesson,
-            step,
-            recorder,
-        } = pending;
-        let recorder = match recorder(&id) {
-            Ok(r) => r,
-            Err(e) => {
+        match crate::app::start(&mut screen.pending, typed) {
+            Ok(Some(started)) => self.phase = Phase::Lab(Box::new(Session::new(started))),
+            Ok(None) => {}
+            Err(e @ StartError::InvalidId(_)) => screen.error = Some(e.to_string()),
+            Err(e @ StartError::Log(_)) => {
                 screen.error = Some(format!(
-                    "The participation log could not be opened, so the lab cannot \
-                     record your work: {e}. Quit (Esc) and start it again, or ask \
-                     your instructor."
+                    "{e} Quit (Esc) and start it again, or ask your instructor."
                 ));
-                return;
             }
-        };
-        self.phase = Phase::Lab(Box::new(Session::new(course, &id, recorder, lesson, step)));
+        }
     }
 }
 
 impl Session {
-    fn new(
-        course: Course,
-        student: &str,
-        recorder: Box<dyn Recorder + Send>,
-        lesson: Option<String>,
-        step: Option<usize>,
-    ) -> Self {
-        let index = lesson
-            .as_ref()
-            .map(|id| course.lessons.iter().position(|l| &l.id == id));
-        let (lab, out) = CourseLab::new(
-            course,
-            student,
-            &new_session_id(),
-            recorder,
-            SystemClock::default(),
-        );
+    fn new(started: Started) -> Self {
+        let Started {
+            lab,
+            outcomes,
+            note,
+        } = started;
         let mut session = Self {
             lab,
             log: LogState::Saved,
@@ -370,27 +302,10 @@ impl Session {
             scroll_to_end: false,
             hints: HashSet::new(),
         };
-        session.noted(out);
-        let open = match (index, &lesson) {
-            (Some(Some(i)), _) => i,
-            (Some(None), Some(id)) => {
-                session.note = Some(format!("There is no lesson '{id}'; opened the first."));
-                0
-            }
-            _ => 0,
-        };
-        session.apply(LabAction::OpenLesson(open));
-        if let Some(s) = step {
-            let steps = session.lab.current_lesson().steps.len();
-            if s < steps {
-                session.apply(LabAction::GoToStep(s));
-            } else {
-                session.note = Some(format!(
-                    "This lesson has steps 0 to {}; opened step 0.",
-                    steps.saturating_sub(1)
-                ));
-            }
+        for out in outcomes {
+            session.noted(out);
         }
+        session.note = note;
         session
     }
 

@@ -36,26 +36,7 @@ pub fn run(opts: LaunchOptions) -> Result<(), String> {
             "the terminal lab needs a terminal: standard input and output are not one".into(),
         );
     }
-    let LaunchOptions {
-        student,
-        course,
-        lesson,
-        step,
-        recorder,
-    } = opts;
-    let recorder: RecorderFactory = Box::new(move |id: &str| {
-        let r = recorder(id)?;
-        // Only a convenience for the next start: a failure costs nothing.
-        let _ = identity::remember_student(id);
-        Ok(r)
-    });
-    let opts = LaunchOptions {
-        student,
-        course,
-        lesson,
-        step,
-        recorder,
-    };
+    let opts = opts.remembering();
     let colour = ColourMode::from_colorterm(std::env::var("COLORTERM").ok().as_deref());
     let stop = terminal::stop_flag().map_err(|e| format!("cannot watch for signals: {e}"))?;
     let mut app = TuiApp::new(opts, identity::last_student(), colour);
