@@ -140,6 +140,12 @@ impl Pane {
     /// Starts `shadelab tui --student ada --log LOG` with `args`; `None`
     /// where tmux is missing.
     fn start(name: &str, args: &[&str]) -> Option<Self> {
+        Self::start_with(name, "", args)
+    }
+
+    /// [`Self::start`] with `exports` (shell `NAME=value` words) in the
+    /// lab's environment.
+    fn start_with(name: &str, exports: &str, args: &[&str]) -> Option<Self> {
         let Some(tmux) = Tmux::new(name) else {
             eprintln!("SKIPPED: tmux is not installed, so the terminal lab is not run in a pty");
             return None;
@@ -158,7 +164,7 @@ impl Pane {
             .collect();
         let script = format!(
             "export HOME={home} XDG_CONFIG_HOME={home} XDG_DATA_HOME={home} COLORTERM=truecolor\n\
-             export PIDFILE={pid}\n\
+             export PIDFILE={pid} {exports}\n\
              sh -c 'echo $$ > \"$PIDFILE\"; exec \"$0\" \"$@\"' {bin} tui --student ada --log {log} {args}\n\
              echo \"EXIT=$?\"\n\
              stty -a | tr ' ;' '\\n\\n' | grep -x -e icanon -e -icanon -e echo -e -echo | tr '\\n' ' '\n\
@@ -365,5 +371,38 @@ fn a_closed_terminal_ends_the_lab() {
         p.events().last().map(|e| e.event),
         Some(EventKind::SessionEnd),
         "the session's end is logged"
+    );
+}
+
+/// A panic in the lab: the hook gives the terminal back before the panic
+/// message is printed, so the message is readable on the main screen and
+/// the shell's tty is canonical again.
+#[test]
+fn a_panic_restores_the_terminal_before_its_message() {
+    let Some(p) = Pane::start_with(
+        "panic",
+        "SHADELAB_TUI_PANIC_FOR_TEST=1 RUST_BACKTRACE=0",
+        &["--lessons", "LESSONS", "--lesson", "pty"],
+    ) else {
+        return;
+    };
+    let screen = p.tmux.wait_for("the lab to exit", |_, s| s.contains(AFTER));
+    assert!(!p.tmux.alternate_on(), "the main screen again:\n{screen}");
+    assert!(
+        screen.contains("EXIT=101"),
+        "a panic's exit code:\n{screen}"
+    );
+    assert!(
+        screen.contains("SHADELAB_TUI_PANIC_FOR_TEST is set"),
+        "the panic message is on the main screen:\n{screen}"
+    );
+    let modes = screen
+        .lines()
+        .find(|l| l.contains("icanon"))
+        .unwrap_or_else(|| panic!("the tty's modes are printed:\n{screen}"));
+    let modes: Vec<&str> = modes.split_whitespace().collect();
+    assert!(
+        modes.contains(&"icanon") && modes.contains(&"echo"),
+        "raw mode is off again: {modes:?}"
     );
 }

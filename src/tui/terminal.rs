@@ -100,6 +100,12 @@ fn event_loop(
                 return Err(e);
             }
             dirty = false;
+            // Fault injection for the test that a panic gives the terminal
+            // back (tests/tui_pty.rs): there is no other way to make the
+            // lab panic on purpose.
+            if std::env::var_os("SHADELAB_TUI_PANIC_FOR_TEST").is_some() {
+                panic!("SHADELAB_TUI_PANIC_FOR_TEST is set");
+            }
         }
         if app.exit_requested() {
             return Ok(());
