@@ -224,15 +224,7 @@ impl Pane {
             screen.contains("EXIT=0"),
             "the lab exited with 0:\n{screen}"
         );
-        let modes = screen
-            .lines()
-            .find(|l| l.contains("icanon"))
-            .unwrap_or_else(|| panic!("the tty's modes are printed:\n{screen}"));
-        let modes: Vec<&str> = modes.split_whitespace().collect();
-        assert!(
-            modes.contains(&"icanon") && modes.contains(&"echo"),
-            "raw mode is off again (canonical input, echo): {modes:?}"
-        );
+        assert_canonical(&screen);
         assert!(
             !screen.contains("Shading Lab") && !screen.contains("Lessons"),
             "the lab's screen is gone from the main screen:\n{screen}"
@@ -374,6 +366,20 @@ fn a_closed_terminal_ends_the_lab() {
     );
 }
 
+/// The shell's tty after the lab, as the script printed it: canonical
+/// input and echo again, raw mode off.
+fn assert_canonical(screen: &str) {
+    let modes = screen
+        .lines()
+        .find(|l| l.contains("icanon"))
+        .unwrap_or_else(|| panic!("the tty's modes are printed:\n{screen}"));
+    let modes: Vec<&str> = modes.split_whitespace().collect();
+    assert!(
+        modes.contains(&"icanon") && modes.contains(&"echo"),
+        "raw mode is off again (canonical input, echo): {modes:?}"
+    );
+}
+
 /// A panic in the lab: the hook gives the terminal back before the panic
 /// message is printed, so the message is readable on the main screen and
 /// the shell's tty is canonical again.
@@ -396,13 +402,5 @@ fn a_panic_restores_the_terminal_before_its_message() {
         screen.contains("SHADELAB_TUI_PANIC_FOR_TEST is set"),
         "the panic message is on the main screen:\n{screen}"
     );
-    let modes = screen
-        .lines()
-        .find(|l| l.contains("icanon"))
-        .unwrap_or_else(|| panic!("the tty's modes are printed:\n{screen}"));
-    let modes: Vec<&str> = modes.split_whitespace().collect();
-    assert!(
-        modes.contains(&"icanon") && modes.contains(&"echo"),
-        "raw mode is off again: {modes:?}"
-    );
+    assert_canonical(&screen);
 }

@@ -1127,29 +1127,6 @@ fn paragraph(ui: &mut egui::Ui, text: &str) {
     ui.add(egui::Label::new(job).wrap());
 }
 
-/// How the window names a parameter, and the unit after its value.
-fn param_label(kind: ParamKind) -> (&'static str, &'static str) {
-    match kind {
-        ParamKind::Ka => ("ka", ""),
-        ParamKind::Kd => ("kd", ""),
-        ParamKind::Ks => ("ks", ""),
-        ParamKind::Shininess => ("shininess n", ""),
-        ParamKind::LightAz => ("light azimuth", "°"),
-        ParamKind::LightEl => ("light elevation", "°"),
-        ParamKind::ViewAz => ("view azimuth", "°"),
-        ParamKind::ViewEl => ("view elevation", "°"),
-        ParamKind::SpotAngle => ("spot angle θ", "°"),
-        ParamKind::SpotExponent => ("spot exponent", ""),
-        ParamKind::BumpStrength => ("bump strength", ""),
-        ParamKind::ScaleY => ("scale y", ""),
-        ParamKind::Day => ("day of the year", ""),
-        ParamKind::Sigma => ("σ", ""),
-        ParamKind::Alpha => ("α", ""),
-        ParamKind::AlphaX => ("αx", ""),
-        ParamKind::AlphaY => ("αy", ""),
-    }
-}
-
 /// The step's sliders, each over a copy of the scene's value, with the
 /// lesson's range and step; the number box takes typed values. Hidden
 /// parameters show no number.
@@ -1170,7 +1147,7 @@ fn params_ui(
                 let Some(mut v) = params::get(scene, p.param) else {
                     continue;
                 };
-                let (label, unit) = param_label(p.param);
+                let (label, unit) = p.param.label();
                 let name = ui.label(label);
                 // Edits only: `Always` would round a dragged or keyed light
                 // to the slider's step every frame, undoing the drag.

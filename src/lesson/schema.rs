@@ -191,6 +191,31 @@ pub enum ParamKind {
 }
 
 impl ParamKind {
+    /// How the front ends name the parameter beside its control, and the
+    /// unit after its value: `("light azimuth", "°")`.
+    #[must_use]
+    pub fn label(self) -> (&'static str, &'static str) {
+        match self {
+            ParamKind::Ka => ("ka", ""),
+            ParamKind::Kd => ("kd", ""),
+            ParamKind::Ks => ("ks", ""),
+            ParamKind::Shininess => ("shininess n", ""),
+            ParamKind::LightAz => ("light azimuth", "°"),
+            ParamKind::LightEl => ("light elevation", "°"),
+            ParamKind::ViewAz => ("view azimuth", "°"),
+            ParamKind::ViewEl => ("view elevation", "°"),
+            ParamKind::SpotAngle => ("spot angle θ", "°"),
+            ParamKind::SpotExponent => ("spot exponent", ""),
+            ParamKind::BumpStrength => ("bump strength", ""),
+            ParamKind::ScaleY => ("scale y", ""),
+            ParamKind::Day => ("day of the year", ""),
+            ParamKind::Sigma => ("σ", ""),
+            ParamKind::Alpha => ("α", ""),
+            ParamKind::AlphaX => ("αx", ""),
+            ParamKind::AlphaY => ("αy", ""),
+        }
+    }
+
     /// The name used in logs and by the front ends.
     #[must_use]
     pub fn name(self) -> &'static str {

@@ -325,7 +325,7 @@ fn short_name(item: Item) -> &'static str {
             ParamKind::SpotExponent => "spot exp",
             ParamKind::BumpStrength => "bump",
             ParamKind::Day => "day",
-            other => param_label(other).0,
+            other => other.label().0,
         },
         Item::Term(Term::Ambient) => "amb",
         Item::Term(Term::Diffuse) => "diff",
@@ -717,7 +717,7 @@ pub(super) fn item_text(s: &Session, item: Item) -> (String, String) {
     let lab = &s.lab;
     match item {
         Item::Param(kind) => {
-            let (name, unit) = param_label(kind);
+            let (name, unit) = kind.label();
             let hidden =
                 matches!(lab.current_step(), Step::Scene { hidden, .. } if hidden.contains(&kind));
             let value = if hidden {
@@ -786,30 +786,6 @@ fn fixed(v: f32, step: f32) -> String {
 fn trim_float(v: f32) -> String {
     let s = format!("{v:.2}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// How the lab names a parameter, and the unit after its value (the
-/// window's names).
-fn param_label(kind: ParamKind) -> (&'static str, &'static str) {
-    match kind {
-        ParamKind::Ka => ("ka", ""),
-        ParamKind::Kd => ("kd", ""),
-        ParamKind::Ks => ("ks", ""),
-        ParamKind::Shininess => ("shininess n", ""),
-        ParamKind::LightAz => ("light azimuth", "°"),
-        ParamKind::LightEl => ("light elevation", "°"),
-        ParamKind::ViewAz => ("view azimuth", "°"),
-        ParamKind::ViewEl => ("view elevation", "°"),
-        ParamKind::SpotAngle => ("spot angle θ", "°"),
-        ParamKind::SpotExponent => ("spot exponent", ""),
-        ParamKind::BumpStrength => ("bump strength", ""),
-        ParamKind::ScaleY => ("scale y", ""),
-        ParamKind::Day => ("day of the year", ""),
-        ParamKind::Sigma => ("σ", ""),
-        ParamKind::Alpha => ("α", ""),
-        ParamKind::AlphaX => ("αx", ""),
-        ParamKind::AlphaY => ("αy", ""),
-    }
 }
 
 /// Draws `figure` as the largest square that fits in `area` (top left),
