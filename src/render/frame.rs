@@ -278,7 +278,14 @@ fn point_light_peak(p: DVec3) -> Option<DVec3> {
 ///   between the two the factor is ≤ e^(−2n·c⁴). The bound is used only when
 ///   that is below `cull` too, and only for a directional light (for a point
 ///   light H moves across the surface).
-fn lobe_bounds(model: Model, n: f64, c2: f64, cull: f64, h: DVec3, kind: &FrameLightKind) -> Lobe {
+pub(crate) fn lobe_bounds(
+    model: Model,
+    n: f64,
+    c2: f64,
+    cull: f64,
+    h: DVec3,
+    kind: &FrameLightKind,
+) -> Lobe {
     let peak = (h.x, h.y);
     let k = match model {
         Model::BlinnPhong => 0.5,

@@ -17,6 +17,7 @@ mod renderer;
 mod scene;
 mod settings;
 pub mod slides;
+mod terms;
 pub mod texture;
 mod toolbox;
 pub mod view;
@@ -31,6 +32,7 @@ pub use naive::render_naive;
 pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
+pub use terms::TermPasses;
 pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Surface, assets_dir, check_assets};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
@@ -116,5 +118,21 @@ mod tests {
         let one = with(1);
         assert_eq!(one, with(2));
         assert_eq!(one, with(5));
+        // The general aa path too (a point light).
+        let scene = Scene {
+            lights: vec![Light::Point {
+                position: Vec3::new(-2.0, 1.0, 3.0),
+                color: Vec3::ONE,
+            }],
+            ..Scene::default()
+        };
+        let with = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool");
+            pool.install(|| render(&scene, &settings))
+        };
+        assert_eq!(with(1), with(2));
     }
 }

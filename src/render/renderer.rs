@@ -5,6 +5,7 @@ use super::adaptive::{
 };
 use super::frame::{Frame, FrameLight};
 use super::kernel::{Batch, shade};
+use super::terms::{self, TermPasses, Terms};
 use super::toolbox::Maps;
 use super::view::{x_edge, y_edge};
 use super::{Film, Object, PixelMode, RenderSettings, Scene};
@@ -44,6 +45,8 @@ pub struct Renderer {
     maps: Option<(Object, Maps)>,
     /// One scratch per worker thread, so no frame allocates once warm.
     scratch: Vec<Mutex<Scratch>>,
+    /// The aa terms of scenes that `terms::covers` (directional lights).
+    terms: Terms,
 }
 
 #[derive(Debug, Default)]
@@ -89,7 +92,15 @@ impl Renderer {
             prepared_valid: false,
             maps: None,
             scratch: Vec::new(),
+            terms: Terms::default(),
         }
+    }
+
+    /// Which term buffers the last aa render of a directional-light scene
+    /// recomputed (the rest it recombined from cache).
+    #[must_use]
+    pub fn last_passes(&self) -> TermPasses {
+        self.terms.last
     }
 
     /// Forgets everything derived from earlier frames, so the next render
@@ -97,6 +108,7 @@ impl Renderer {
     pub fn invalidate(&mut self) {
         self.prepared_valid = false;
         self.maps = None;
+        self.terms.invalidate();
     }
 
     /// Renders `scene` into `film`, resizing it to the settings' size.
@@ -130,6 +142,14 @@ impl Renderer {
             self.prepared.0.clone_from(scene);
             self.prepared.1 = *settings;
             self.prepared_valid = true;
+        }
+        self.terms.last = TermPasses::default();
+        if settings.pixel == PixelMode::Aa && terms::covers(&self.frame) {
+            let (samples, hard_pixels) = self.terms.render(&self.frame, !current, film);
+            return RenderStats {
+                samples,
+                hard_pixels,
+            };
         }
         let threads = rayon::current_num_threads().max(1);
         while self.scratch.len() < threads {

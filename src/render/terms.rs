@@ -1,0 +1,1266 @@
+//! The aa pixel of the lab sphere under directional lights, as a sum of
+//! cached terms that a change recomputes only as far as it must.
+//!
+//! Box averaging is linear, so the aa pixel is
+//!
+//!   Lo̅ = bg·(1 − c) + ka·Ia·ambient·c + Σ_l kd_l ⊙ D̄_l + ks_l ⊙ S̄_l
+//!
+//! with c the covered fraction of the pixel, D̄_l the average of
+//! max(0, N·L_l) over the covered part (times c) and S̄_l the same for the
+//! gated specular factor: per-pixel buffers that depend on fewer inputs
+//! than the picture does.
+//!
+//! - Geometry (the image size and the error bound only): c and the mean
+//!   normal m = (1/area)·∫ N over the covered part. Inside, x and y are
+//!   linear, so m = (x_c, y_c, z̄) with z̄ from the smooth-pixel rule on the
+//!   centre values of z; pixels near or on the rim get Gauss–Legendre nodes
+//!   (see `adaptive`).
+//! - D̄_l (geometry and L_l): where the terminator does not cross the pixel,
+//!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
+//!   diffuse term costs a dot product per pixel; crossed pixels get nodes.
+//! - S̄_l (geometry, L_l, the model and the exponent): evaluated only where
+//!   the lobe can exceed a hundredth of the error bound (its analytic cull
+//!   disk), by the smooth-pixel rule from centre samples where its stencil
+//!   is clean and its error estimate small, by nodes elsewhere.
+//!
+//! Changing ka, kd, ks or a colour therefore only recombines the buffers;
+//! changing n recomputes S̄ alone; moving a light keeps the geometry. The
+//! error bounds are set for coefficients up to the power of two at or above
+//! max(1, the current one), so a coefficient change within that keeps every
+//! buffer valid.
+//!
+//! Scenes this does not cover (point lights, exponents below
+//! `frame::KINK_BELOW`, highlights narrower than a few pixels) take the
+//! general path in `renderer`.
+
+use super::adaptive::{Breaks, hard_pixel_nodes, uncrossed_pixel_nodes};
+use super::film::Film;
+use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
+use super::kernel::Batch;
+use super::view::{x_edge, y_edge};
+use crate::shade::{HalfVector, Model, blinn_phong, phong};
+use glam::Vec3;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError};
+
+/// Rows per band, the unit of parallel work (fixed, so the output does not
+/// depend on the thread count).
+const BAND: usize = 32;
+/// Pixel centres beyond a pixel that the smooth-pixel rule reads.
+const HALO: usize = 2;
+/// Hard-pixel nodes evaluated in one batch.
+const FLUSH: usize = 4096;
+
+/// Whether a prepared frame can be rendered from cached terms: the lab
+/// sphere (the caller checks) with directional lights only, no lobe kink
+/// and no highlight narrow enough to need locating.
+pub(crate) fn covers(frame: &Frame) -> bool {
+    frame.lights.len() <= 64
+        && frame.lights.iter().all(|l| {
+            matches!(l.kind, FrameLightKind::Directional { .. }) && l.kink.is_none() && !l.narrow
+        })
+}
+
+/// What a term buffer was computed for; equal keys mean equal buffers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GeometryKey {
+    width: usize,
+    height: usize,
+    tol: f32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DiffuseKey {
+    geometry: GeometryKey,
+    l: Vec3,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SpecularKey {
+    geometry: GeometryKey,
+    l: Vec3,
+    model: Model,
+    shininess: f32,
+    tol: f32,
+}
+
+/// The covered fraction and mean normal of every pixel.
+#[derive(Debug, Default)]
+struct Geometry {
+    key: Option<GeometryKey>,
+    cov: Vec<f32>,
+    mx: Vec<f32>,
+    my: Vec<f32>,
+    mz: Vec<f32>,
+    /// 1 where the pixel and every centre its smooth-pixel stencil reads lie
+    /// inside the disk, 0 elsewhere.
+    deep: Vec<u8>,
+}
+
+#[derive(Debug, Default)]
+struct LightTerms {
+    d_key: Option<DiffuseKey>,
+    d: Vec<f32>,
+    s_key: Option<SpecularKey>,
+    s: Vec<f32>,
+}
+
+/// Which passes the last render ran: for tests and benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TermPasses {
+    pub geometry: bool,
+    /// Lights whose diffuse buffer was recomputed.
+    pub diffuse: u32,
+    /// Lights whose specular buffer was recomputed.
+    pub specular: u32,
+}
+
+/// The term buffers and per-thread scratch; owned by the renderer.
+#[derive(Debug, Default)]
+pub(crate) struct Terms {
+    geometry: Geometry,
+    lights: Vec<LightTerms>,
+    scratch: Vec<Mutex<Scratch>>,
+    /// One-light frames for the node rules: terminator breaks only (D) and
+    /// terminator and lobe breaks (S); and a frame with no light (geometry).
+    sub: Vec<(Frame, Frame)>,
+    bare: Option<Frame>,
+    pub last: TermPasses,
+}
+
+#[derive(Debug, Default)]
+struct Scratch {
+    batch: Batch,
+    breaks: Breaks,
+    /// Centre values of a band and its halo (z, or the specular factor).
+    grid: Vec<f32>,
+    owner: Vec<usize>,
+    weight: Vec<f64>,
+    hard: Vec<(usize, usize, bool)>,
+    acc: Vec<f64>,
+    cols: Columns,
+    val: Vec<f32>,
+    err: Vec<f32>,
+    flag: Vec<u8>,
+}
+
+impl Terms {
+    /// Forgets every buffer's validity (buffers are kept).
+    pub fn invalidate(&mut self) {
+        self.geometry.key = None;
+        for l in &mut self.lights {
+            l.d_key = None;
+            l.s_key = None;
+        }
+    }
+
+    /// Renders a frame that [`covers`] accepts into `film` (already sized).
+    ///
+    /// `changed`: the frame was prepared anew since the last call.
+    pub fn render(&mut self, frame: &Frame, changed: bool, film: &mut Film) -> (u64, u64) {
+        let (w, h) = (frame.width, frame.height);
+        let n = w * h;
+        let threads = rayon::current_num_threads().max(1);
+        while self.scratch.len() < threads {
+            self.scratch.push(Mutex::new(Scratch::default()));
+        }
+        if changed || self.sub.len() != frame.lights.len() || self.bare.is_none() {
+            self.prepare_sub_frames(frame);
+        }
+        let nl = frame.lights.len().max(1) as f32;
+        let kd_sum: f32 = frame
+            .lights
+            .iter()
+            .filter(|l| l.diffuse)
+            .map(|l| max3(l.kd))
+            .sum();
+        // The error bound is shared out: the geometry's smooth-rule
+        // estimate (the h⁴ correction it applied; what remains is O(h⁶))
+        // stays under half of it per unit of Σ kd, since D̄ = m·L moves by
+        // at most |Δm|; each light's S̄ under half of it over the lights.
+        let gkey = GeometryKey {
+            width: w,
+            height: h,
+            tol: 0.5 * frame.tolerance / pow2_ceil(kd_sum),
+        };
+        let counters = Counters::default();
+        let mut passes = TermPasses::default();
+        if self.geometry.key != Some(gkey) {
+            let bare = self.bare.as_ref().expect("prepared above");
+            geometry_pass(bare, gkey.tol, &mut self.geometry, &self.scratch, &counters);
+            self.geometry.key = Some(gkey);
+            passes.geometry = true;
+        }
+        self.lights
+            .resize_with(frame.lights.len(), LightTerms::default);
+        for (li, light) in frame.lights.iter().enumerate() {
+            let FrameLightKind::Directional { l, .. } = light.kind else {
+                unreachable!("`covers` admits directional lights only")
+            };
+            let terms = &mut self.lights[li];
+            let (d_frame, s_frame) = &self.sub[li];
+            if light.diffuse {
+                let key = DiffuseKey { geometry: gkey, l };
+                if terms.d_key != Some(key) {
+                    terms.d.resize(n, 0.0);
+                    diffuse_pass(
+                        d_frame,
+                        &self.geometry,
+                        &mut terms.d,
+                        &self.scratch,
+                        &counters,
+                    );
+                    terms.d_key = Some(key);
+                    passes.diffuse += 1;
+                }
+            }
+            if light.specular {
+                let tol = 0.5 * frame.tolerance / (nl * pow2_ceil(max3(light.ks)));
+                let key = SpecularKey {
+                    geometry: gkey,
+                    l,
+                    model: frame.model,
+                    shininess: frame.shininess,
+                    tol,
+                };
+                if terms.s_key != Some(key) {
+                    terms.s.resize(n, 0.0);
+                    let spec = SpecPass {
+                        frame: s_frame,
+                        model: frame.model,
+                        shininess: frame.shininess,
+                        tol,
+                    };
+                    spec.run(&self.geometry, &mut terms.s, &self.scratch, &counters);
+                    terms.s_key = Some(key);
+                    passes.specular += 1;
+                }
+            }
+        }
+        self.last = passes;
+        recombine(frame, &self.geometry, &self.lights, film);
+        (counters.samples.into_inner(), counters.hard.into_inner())
+    }
+
+    /// The one-light frames the node rules are given, and the empty one.
+    fn prepare_sub_frames(&mut self, frame: &Frame) {
+        let bare = self.bare.get_or_insert_with(Frame::empty);
+        bare.clone_from(frame);
+        bare.lights.clear();
+        self.sub
+            .resize_with(frame.lights.len(), || (Frame::empty(), Frame::empty()));
+        for (light, (d, s)) in frame.lights.iter().zip(&mut self.sub) {
+            d.clone_from(bare);
+            d.lights.push(FrameLight {
+                specular: false,
+                lobe: None,
+                ..light.clone()
+            });
+            s.clone_from(bare);
+            s.lights.push(FrameLight {
+                diffuse: false,
+                ..light.clone()
+            });
+        }
+    }
+}
+
+/// The least power of two ≥ max(1, x): error bounds are set for
+/// coefficients up to it, so that a coefficient change within it keeps the
+/// buffers (and a fresh render gives the same bits).
+fn pow2_ceil(x: f32) -> f32 {
+    if x.is_finite() && x > 1.0 {
+        2f32.powi(x.log2().ceil() as i32)
+    } else if x > 1.0 {
+        f32::MAX
+    } else {
+        1.0
+    }
+}
+
+fn max3(c: [f32; 3]) -> f32 {
+    c[0].max(c[1]).max(c[2])
+}
+
+#[derive(Default)]
+struct Counters {
+    samples: AtomicU64,
+    hard: AtomicU64,
+}
+
+impl Counters {
+    fn add(&self, samples: u64, hard: u64) {
+        self.samples.fetch_add(samples, Ordering::Relaxed);
+        self.hard.fetch_add(hard, Ordering::Relaxed);
+    }
+}
+
+/// Runs `f(band, first row, rows, scratch)` over the bands of a w×h buffer
+/// in parallel.
+fn for_bands<T: Send>(
+    buf: &mut [T],
+    w: usize,
+    h: usize,
+    scratch: &[Mutex<Scratch>],
+    f: impl Fn(&mut [T], usize, usize, &mut Scratch) + Sync,
+) {
+    buf[..w * h]
+        .par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(band, out)| {
+            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+            let j0 = band * BAND;
+            f(out, j0, (j0 + BAND).min(h), &mut s);
+        });
+}
+
+/// The pixel square (x0, x1, y0, y1) of pixel (i, j).
+#[inline]
+fn square(i: usize, j: usize, w: usize, h: usize) -> (f64, f64, f64, f64) {
+    (
+        x_edge(i as f64, w),
+        x_edge(i as f64 + 1.0, w),
+        y_edge(j as f64 + 1.0, h),
+        y_edge(j as f64, h),
+    )
+}
+
+/// The largest r² over the box centred at (cx, cy) with half sides hx, hy.
+#[inline]
+fn far2(cx: f64, cy: f64, hx: f64, hy: f64) -> f64 {
+    let (fx, fy) = (cx.abs() + hx, cy.abs() + hy);
+    fx * fx + fy * fy
+}
+
+/// The smallest r² over that box.
+#[inline]
+fn near2(cx: f64, cy: f64, hx: f64, hy: f64) -> f64 {
+    let (nx, ny) = ((cx.abs() - hx).max(0.0), (cy.abs() - hy).max(0.0));
+    nx * nx + ny * ny
+}
+
+/// The smooth-pixel rule (see `adaptive`) on one field over the grid row
+/// `rr` (the grid has rows rr − 2 ..= rr + 2, `gw` columns): the box average
+/// from centre values to O(h⁶) into `value`, the size of its h⁴ term into
+/// `err` (infinite where the stencil does not fit). One pass over slices,
+/// so it vectorises.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
+    let (value, err) = (&mut value[..gw], &mut err[..gw]);
+    err.fill(f32::INFINITY);
+    value.fill(0.0);
+    if gw < 2 * HALO + 1 {
+        return;
+    }
+    let n = gw - 2 * HALO;
+    let row = |dr: usize, di: usize| &g[(rr + dr - HALO) * gw + di..(rr + dr - HALO) * gw + di + n];
+    let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
+    let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
+    let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
+    let (value, err) = (&mut value[HALO..HALO + n], &mut err[HALO..HALO + n]);
+    for k in 0..n {
+        let f = m[k];
+        let d2x = l1[k] - 2.0 * f + r1[k];
+        let d2y = u1[k] - 2.0 * f + d1[k];
+        let d4x = l2[k] - 4.0 * l1[k] + 6.0 * f - 4.0 * r1[k] + r2[k];
+        let d4y = u2[k] - 4.0 * u1[k] + 6.0 * f - 4.0 * d1[k] + d2[k];
+        let up = ul[k] - 2.0 * u1[k] + ur[k];
+        let down = dl[k] - 2.0 * d1[k] + dr[k];
+        let mixed = up - 2.0 * d2x + down;
+        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
+        value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+        err[k] = h4.abs();
+    }
+}
+
+/// Centre values of z = √(1 − x² − y²) for `count` pixels from column
+/// `i0` of row `j` (0 outside the disk), into `out`.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn z_row(w: usize, h: usize, j: usize, i0: usize, out: &mut [f32]) {
+    let y = y_edge(j as f64 + 0.5, h) as f32;
+    let x0 = x_edge(i0 as f64 + 0.5, w);
+    let dx = x_edge(1.0, w) - x_edge(0.0, w);
+    for (k, z) in out.iter_mut().enumerate() {
+        let x = (x0 + dx * k as f64) as f32;
+        *z = (1.0 - x * x - y * y).max(0.0).sqrt();
+    }
+}
+
+/// Per column of a w-wide image: the centre x (f32) and, for the pixel's
+/// square and for the square widened by two pixels, the least and largest
+/// x² (f64).
+#[derive(Debug, Default)]
+struct Columns {
+    xc: Vec<f32>,
+    near2: Vec<f64>,
+    far2: Vec<f64>,
+    far2_wide: Vec<f64>,
+    /// x² of the stencil's farthest centres: two pixels out, the centre
+    /// itself, one pixel out (paired with y² of the centre, two pixels out
+    /// and one pixel out, see [`stencil_inside`]).
+    stencil_x2: Vec<[f64; 3]>,
+    /// The last two in f32.
+    far2_f32: Vec<f32>,
+    far2_wide_f32: Vec<f32>,
+}
+
+impl Columns {
+    fn fill(&mut self, w: usize) {
+        let pw = x_edge(1.0, w) - x_edge(0.0, w);
+        self.xc.clear();
+        self.near2.clear();
+        self.far2.clear();
+        self.far2_wide.clear();
+        self.stencil_x2.clear();
+        for i in 0..w {
+            let cx = x_edge(i as f64 + 0.5, w);
+            let (near, far) = ((cx.abs() - 0.5 * pw).max(0.0), cx.abs() + 0.5 * pw);
+            self.xc.push(cx as f32);
+            self.near2.push(near * near);
+            self.far2.push(far * far);
+            // The stencil's centres reach two pixels along the axes and
+            // one along the diagonals; with their pixels' half sides.
+            self.far2_wide.push((far + 2.0 * pw) * (far + 2.0 * pw));
+            self.stencil_x2.push([
+                (cx.abs() + 2.0 * pw).powi(2),
+                cx * cx,
+                (cx.abs() + pw).powi(2),
+            ]);
+        }
+        self.far2_f32.clear();
+        self.far2_f32.extend(self.far2.iter().map(|&v| v as f32));
+        self.far2_wide_f32.clear();
+        self.far2_wide_f32
+            .extend(self.far2_wide.iter().map(|&v| v as f32));
+    }
+}
+
+/// The same for a row: (least y², largest y², largest y² widened by two).
+fn row_extent(j: usize, h: usize) -> (f64, f64, f64) {
+    let ph = y_edge(0.0, h) - y_edge(1.0, h);
+    let cy = y_edge(j as f64 + 0.5, h);
+    let (near, far) = ((cy.abs() - 0.5 * ph).max(0.0), cy.abs() + 0.5 * ph);
+    (near * near, far * far, (far + 2.0 * ph) * (far + 2.0 * ph))
+}
+
+/// y² paired with [`Columns::stencil_x2`] for row j.
+fn stencil_y2(j: usize, h: usize) -> [f64; 3] {
+    let ph = y_edge(0.0, h) - y_edge(1.0, h);
+    let cy = y_edge(j as f64 + 0.5, h).abs();
+    [cy * cy, (cy + 2.0 * ph).powi(2), (cy + ph).powi(2)]
+}
+
+/// Whether every centre the smooth-pixel stencil of the pixel reads lies
+/// inside the disk (then so does the pixel).
+#[inline(always)]
+fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
+    x2[0] + y2[0] < 1.0 && x2[1] + y2[1] < 1.0 && x2[2] + y2[2] < 1.0
+}
+
+/// What the vectorised part of the geometry pass leaves for nodes.
+const NEEDS_NODES: u8 = 2;
+
+/// One row of the geometry pass, all but the node pixels: c, m and the
+/// stencil flag from the smooth rule; `flag` gets [`NEEDS_NODES`] where the
+/// pixel needs nodes instead (1 where the stencil is inside, else 0).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+#[allow(clippy::too_many_arguments)]
+fn geometry_row(
+    cols: &Columns,
+    (ny2, sy2): (f64, [f64; 3]),
+    (yc, rows_ok, tol): (f32, bool, f32),
+    (zbar, err): (&[f32], &[f32]),
+    (cov, mx, my, mz): (&mut [f32], &mut [f32], &mut [f32], &mut [f32]),
+    flag: &mut [u8],
+) {
+    let w = cov.len();
+    let (xc, near2, sx2) = (&cols.xc[..w], &cols.near2[..w], &cols.stencil_x2[..w]);
+    let (zbar, err, mx, my, mz, flag) = (
+        &zbar[..w],
+        &err[..w],
+        &mut mx[..w],
+        &mut my[..w],
+        &mut mz[..w],
+        &mut flag[..w],
+    );
+    for i in 0..w {
+        let outside = near2[i] + ny2 >= 1.0;
+        let deep = rows_ok && stencil_inside(sx2[i], sy2);
+        let smooth = deep && err[i] <= tol;
+        let inside = f32::from(u8::from(!outside));
+        cov[i] = inside;
+        mx[i] = inside * xc[i];
+        my[i] = inside * yc;
+        mz[i] = inside * zbar[i];
+        flag[i] = if !outside && !smooth {
+            NEEDS_NODES
+        } else {
+            u8::from(deep)
+        };
+    }
+}
+
+/// The geometry pass: c, m and the stencil flag of every pixel.
+fn geometry_pass(
+    bare: &Frame,
+    tol: f32,
+    g: &mut Geometry,
+    scratch: &[Mutex<Scratch>],
+    counters: &Counters,
+) {
+    let (w, h) = (bare.width, bare.height);
+    let n = w * h;
+    for v in [&mut g.cov, &mut g.mx, &mut g.my, &mut g.mz] {
+        v.resize(n, 0.0);
+    }
+    g.deep.resize(n, 0);
+    let mut bands: Vec<_> = g
+        .cov
+        .chunks_mut(BAND * w)
+        .zip(g.mx.chunks_mut(BAND * w))
+        .zip(g.my.chunks_mut(BAND * w))
+        .zip(g.mz.chunks_mut(BAND * w))
+        .zip(g.deep.chunks_mut(BAND * w))
+        .map(|((((c, x), y), z), d)| (c, x, y, z, d))
+        .collect();
+    bands
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(band, (cov, mx, my, mz, deep))| {
+            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+            let Scratch {
+                grid,
+                breaks,
+                cols,
+                val,
+                err,
+                ..
+            } = &mut *s;
+            if cols.xc.len() != w {
+                cols.fill(w);
+            }
+            let j0 = band * BAND;
+            let j1 = (j0 + BAND).min(h);
+            let rows = j1 - j0 + 2 * HALO;
+            grid.resize(rows * w, 0.0);
+            val.resize(w, 0.0);
+            err.resize(w, 0.0);
+            for rr in 0..rows {
+                let jj = (j0 + rr) as isize - HALO as isize;
+                let row = &mut grid[rr * w..(rr + 1) * w];
+                if jj >= 0 && (jj as usize) < h {
+                    z_row(w, h, jj as usize, 0, row);
+                } else {
+                    row.fill(0.0);
+                }
+            }
+            let mut samples = (rows * w) as u64;
+            let mut hard = 0u64;
+            for j in j0..j1 {
+                let rr = j - j0 + HALO;
+                stencil_row(grid, w, rr, val, err);
+                let span = (j - j0) * w..(j - j0 + 1) * w;
+                let rows_ok = j >= HALO && j + HALO < h;
+                let yc = y_edge(j as f64 + 0.5, h) as f32;
+                geometry_row(
+                    cols,
+                    (row_extent(j, h).0, stencil_y2(j, h)),
+                    (yc, rows_ok, tol),
+                    (val, err),
+                    (
+                        &mut cov[span.clone()],
+                        &mut mx[span.clone()],
+                        &mut my[span.clone()],
+                        &mut mz[span.clone()],
+                    ),
+                    &mut deep[span.clone()],
+                );
+                for i in 0..w {
+                    let p = span.start + i;
+                    if deep[p] != NEEDS_NODES {
+                        continue;
+                    }
+                    // Nodes: of the covered part for a rim pixel, of the whole
+                    // square (with the √ map toward the rim) otherwise.
+                    let rim = cols.far2[i] + row_extent(j, h).1 >= 1.0;
+                    let deep_stencil = j >= HALO
+                        && j + HALO < h
+                        && stencil_inside(cols.stencil_x2[i], stencil_y2(j, h));
+                    let mut a = [0.0f64; 4];
+                    let mut emit = |x: f64, y: f64, z: f64, wt: f64| {
+                        a[0] += wt;
+                        a[1] += wt * x;
+                        a[2] += wt * y;
+                        a[3] += wt * z;
+                        samples += 1;
+                    };
+                    let sq = square(i, j, w, h);
+                    if rim {
+                        hard_pixel_nodes(bare, sq, breaks, &mut emit);
+                    } else {
+                        uncrossed_pixel_nodes(bare, sq, &mut emit);
+                    }
+                    hard += 1;
+                    (cov[p], mx[p], my[p], mz[p]) = (
+                        if rim { a[0].min(1.0) as f32 } else { 1.0 },
+                        a[1] as f32,
+                        a[2] as f32,
+                        a[3] as f32,
+                    );
+                    deep[p] = u8::from(deep_stencil);
+                }
+            }
+            counters.add(samples, hard);
+        });
+}
+
+/// Whether the plane a·N = 0 may cross the box of half sides (hx, hy) about
+/// the centre (cx, cy, cz) on the sphere (Taylor about the centre, as in
+/// `adaptive::classify_row`, with f32 rounding allowed for).
+#[inline(always)]
+fn may_cross(a: Vec3, (cx, cy, cz): (f32, f32, f32), (hx, hy): (f32, f32), far2: f32) -> bool {
+    let cz = cz.max(1e-12);
+    let g = a.x * cx + a.y * cy + a.z * cz;
+    let (gx, gy) = (a.x - a.z * cx / cz, a.y - a.z * cy / cz);
+    let z_min2 = (1.0 - far2).max(1e-30);
+    let curvature = 0.5 * a.z.abs() * (hx * hx + hy * hy) / (z_min2 * z_min2.sqrt());
+    let reach = (gx.abs() * hx + gy.abs() * hy + curvature) * 1.001 + 4e-6;
+    // (A NaN anywhere counts as "may cross".)
+    g.abs().partial_cmp(&reach) != Some(std::cmp::Ordering::Greater)
+}
+
+/// Whether a·N = 0 may hold somewhere on the covered part of the pixel
+/// with x ∈ [x0, x1], y ∈ [y0, y1]: by interval arithmetic over the box
+/// that holds every normal there (z from its least to its largest value).
+/// Weaker than [`may_cross`] inside the disk, but it also decides pixels
+/// on the rim.
+#[inline]
+fn may_cross_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hx, hy) = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
+    let z_lo = (1.0 - far2(cx, cy, hx, hy)).max(0.0).sqrt();
+    let z_hi = (1.0 - near2(cx, cy, hx, hy)).max(0.0).sqrt();
+    let a = a.as_dvec3();
+    let span = |k: f64, lo: f64, hi: f64| (k * lo).min(k * hi)..=(k * lo).max(k * hi);
+    let (gx, gy, gz) = (span(a.x, x0, x1), span(a.y, y0, y1), span(a.z, z_lo, z_hi));
+    let slack = 1e-6;
+    gx.start() + gy.start() + gz.start() <= slack && gx.end() + gy.end() + gz.end() >= -slack
+}
+
+/// One row of the diffuse pass: max(0, m·L) everywhere, and `flag` set
+/// where the terminator may cross the covered pixel (those get nodes).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn diffuse_row(
+    l: Vec3,
+    cols: &Columns,
+    (yc, fy2, half): (f32, f32, (f32, f32)),
+    (cov, mx, my, mz): (&[f32], &[f32], &[f32], &[f32]),
+    out: &mut [f32],
+    flag: &mut [u8],
+) {
+    let w = out.len();
+    let (xc, far2) = (&cols.xc[..w], &cols.far2_f32[..w]);
+    let (cov, mx, my, mz, flag) = (&cov[..w], &mx[..w], &my[..w], &mz[..w], &mut flag[..w]);
+    for i in 0..w {
+        out[i] = (mx[i] * l.x + my[i] * l.y + mz[i] * l.z).max(0.0);
+        let x = xc[i];
+        let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
+        flag[i] = u8::from(cov[i] > 0.0 && may_cross(l, (x, yc, cz), half, far2[i] + fy2));
+    }
+}
+
+/// The diffuse pass of one light: D̄ = max(0, m·L) where the terminator
+/// does not cross the pixel, nodes where it does.
+fn diffuse_pass(
+    frame: &Frame,
+    geo: &Geometry,
+    d: &mut [f32],
+    scratch: &[Mutex<Scratch>],
+    counters: &Counters,
+) {
+    let (w, h) = (frame.width, frame.height);
+    let FrameLightKind::Directional { l, .. } = frame.lights[0].kind else {
+        return;
+    };
+    let (pw, ph) = pixel_size(w, h);
+    let half = ((0.5 * pw) as f32, (0.5 * ph) as f32);
+    for_bands(d, w, h, scratch, |out, j0, j1, s| {
+        if s.cols.xc.len() != w {
+            s.cols.fill(w);
+        }
+        s.flag.resize(w, 0);
+        let mut hard = std::mem::take(&mut s.hard);
+        hard.clear();
+        let base = j0 * w;
+        for j in j0..j1 {
+            let span = j * w..(j + 1) * w;
+            let yc = y_edge(j as f64 + 0.5, h) as f32;
+            let fy2 = row_extent(j, h).1 as f32;
+            let row = &mut out[span.start - base..span.end - base];
+            diffuse_row(
+                l,
+                &s.cols,
+                (yc, fy2, half),
+                (
+                    &geo.cov[span.clone()],
+                    &geo.mx[span.clone()],
+                    &geo.my[span.clone()],
+                    &geo.mz[span.clone()],
+                ),
+                row,
+                &mut s.flag,
+            );
+            for (i, (v, &f)) in row.iter_mut().zip(&s.flag).enumerate() {
+                if f != 0 && may_cross_box(l, square(i, j, w, h)) {
+                    hard.push((i, j, true));
+                    *v = 0.0;
+                }
+            }
+        }
+        let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
+            for k in 0..f.len() {
+                f[k] = (x[k] * l.x + y[k] * l.y + z[k] * l.z).max(0.0);
+            }
+        });
+        for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
+            out[j * w + i - base] = *a as f32;
+        }
+        counters.add(samples, hard.len() as u64);
+        s.hard = hard;
+    });
+}
+
+/// A pixel's width and height in the image plane.
+fn pixel_size(w: usize, h: usize) -> (f64, f64) {
+    (
+        x_edge(1.0, w) - x_edge(0.0, w),
+        y_edge(0.0, h) - y_edge(1.0, h),
+    )
+}
+
+/// z of the sphere's point over (x, y), 0 outside.
+#[inline]
+fn sphere_z(x: f64, y: f64) -> f32 {
+    (1.0 - x * x - y * y).max(0.0).sqrt() as f32
+}
+
+/// Integrates a factor over the hard pixels `(i, j, crossed)` by nodes
+/// (the hard-pixel rule where `crossed`, the uncrossed one elsewhere):
+/// `s.acc[k]` gets the k-th pixel's (1/area)·∫ factor over its covered
+/// part. `factor(nx, ny, nz, out)` evaluates a batch of normals. Returns
+/// the number of nodes.
+fn integrate_hard(
+    frame: &Frame,
+    s: &mut Scratch,
+    hard: &[(usize, usize, bool)],
+    factor: impl Fn(&[f32], &[f32], &[f32], &mut [f32]),
+) -> u64 {
+    let (w, h) = (frame.width, frame.height);
+    let Scratch {
+        batch,
+        breaks,
+        owner,
+        weight,
+        acc,
+        ..
+    } = s;
+    acc.clear();
+    acc.resize(hard.len(), 0.0);
+    batch.clear();
+    owner.clear();
+    weight.clear();
+    // Room for a full batch and one more pixel's nodes, kept across frames.
+    batch.reserve(2 * FLUSH);
+    owner.reserve(2 * FLUSH);
+    weight.reserve(2 * FLUSH);
+    let mut samples = 0u64;
+    let mut flush =
+        |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>, acc: &mut [f64]| {
+            let n = batch.len();
+            batch.r.resize(n, 0.0);
+            factor(
+                &batch.nx[..n],
+                &batch.ny[..n],
+                &batch.nz[..n],
+                &mut batch.r[..n],
+            );
+            for k in 0..n {
+                acc[owner[k]] += weight[k] * f64::from(batch.r[k]);
+            }
+            samples += n as u64;
+            batch.clear();
+            owner.clear();
+            weight.clear();
+        };
+    for (k, &(i, j, crossed)) in hard.iter().enumerate() {
+        let sq = square(i, j, w, h);
+        let emit = |x, y, z, wt| {
+            batch.push_normal(x, y, z);
+            owner.push(k);
+            weight.push(wt);
+        };
+        if crossed {
+            hard_pixel_nodes(frame, sq, breaks, emit);
+        } else {
+            uncrossed_pixel_nodes(frame, sq, emit);
+        }
+        if batch.len() >= FLUSH {
+            flush(batch, owner, weight, acc);
+        }
+    }
+    flush(batch, owner, weight, acc);
+    samples
+}
+
+/// The specular pass of one light.
+struct SpecPass<'a> {
+    /// The one-light frame (lobe breaks for the node rule).
+    frame: &'a Frame,
+    model: Model,
+    shininess: f32,
+    /// The error bound on S̄ itself.
+    tol: f32,
+}
+
+/// The gated specular factor at normal n: (N·L > 0)·lobe(N).
+#[inline(always)]
+fn spec_factor(model: Model, l: Vec3, hv: &HalfVector, shininess: f32, n: Vec3) -> f32 {
+    let s = match model {
+        Model::Phong => phong(n, hv, shininess),
+        _ => blinn_phong(n, hv, shininess),
+    };
+    if n.dot(l) > 0.0 { s } else { 0.0 }
+}
+
+/// The factor at the pixel centres x0 + k·dx of a row at height y, 0
+/// outside the disk.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn spec_row(
+    model: Model,
+    l: Vec3,
+    hv: &HalfVector,
+    shininess: f32,
+    (x0, dx, y): (f64, f64, f32),
+    out: &mut [f32],
+) {
+    for (k, v) in out.iter_mut().enumerate() {
+        let x = (x0 + dx * k as f64) as f32;
+        let r2 = x * x + y * y;
+        let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
+        let s = spec_factor(model, l, hv, shininess, n);
+        *v = if r2 <= 1.0 { s } else { 0.0 };
+    }
+}
+
+/// One row of the specular pass over the pixel columns of the cull range:
+/// the smooth rule's value where the pixel's stencil is clean and its
+/// estimate small, else 0 with `flag` set if the pixel is covered.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn spec_pixels(
+    l: Vec3,
+    (xc, far2w): (&[f32], &[f32]),
+    (yc, fyw2, wide, tol): (f32, f32, (f32, f32), f32),
+    (deep, cov): (&[u8], &[f32]),
+    (val, err): (&[f32], &[f32]),
+    out: &mut [f32],
+    flag: &mut [u8],
+) {
+    let n = out.len();
+    let (xc, far2w, deep, cov, val, err, flag) = (
+        &xc[..n],
+        &far2w[..n],
+        &deep[..n],
+        &cov[..n],
+        &val[..n],
+        &err[..n],
+        &mut flag[..n],
+    );
+    for k in 0..n {
+        let x = xc[k];
+        let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
+        let clean =
+            deep[k] == 1 && err[k] <= tol && !may_cross(l, (x, yc, cz), wide, far2w[k] + fyw2);
+        out[k] = if clean { val[k] } else { 0.0 };
+        flag[k] = u8::from(!clean && cov[k] > 0.0);
+    }
+}
+
+impl SpecPass<'_> {
+    fn run(
+        &self,
+        geo: &Geometry,
+        out: &mut [f32],
+        scratch: &[Mutex<Scratch>],
+        counters: &Counters,
+    ) {
+        let frame = self.frame;
+        let (w, h) = (frame.width, frame.height);
+        let light = &frame.lights[0];
+        let FrameLightKind::Directional { l, hv } = light.kind else {
+            return;
+        };
+        let (model, n) = (self.model, self.shininess);
+        // Where the factor can exceed a hundredth of the bound.
+        let cull = f64::from(self.tol) * 0.01;
+        let (pw, ph) = pixel_size(w, h);
+        let (hx, hy) = (0.5 * pw, 0.5 * ph);
+        let reach = hv.defined.then(|| {
+            let lobe = lobe_bounds(
+                model,
+                f64::from(n),
+                f64::from(hv.c2),
+                cull,
+                hv.h.as_dvec3(),
+                &light.kind,
+            );
+            (lobe.peak, lobe.cull_radius.unwrap_or(f64::INFINITY))
+        });
+        let half = (hx as f32, hy as f32);
+        let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
+        for_bands(out, w, h, scratch, |out, j0, j1, s| {
+            out.fill(0.0);
+            let Some(((px, py), r)) = reach else { return };
+            // The columns whose pixels reach into the cull disk (for the
+            // band's rows), and the centres their stencils read.
+            let (yb, yt) = (y_edge(j1 as f64, h), y_edge(j0 as f64, h));
+            let dy = if py > yt {
+                py - yt
+            } else if py < yb {
+                yb - py
+            } else {
+                0.0
+            };
+            if dy > r {
+                return;
+            }
+            let half_x = (r * r - dy * dy).sqrt();
+            let col = |x: f64| ((x + 1.1) / pw).floor();
+            let (c0, c1) = (
+                col(px - half_x).max(0.0).min(w as f64) as usize,
+                (col(px + half_x) + 1.0).clamp(0.0, w as f64) as usize,
+            );
+            if c0 >= c1 {
+                return;
+            }
+            let (g0, g1) = (c0.saturating_sub(HALO), (c1 + HALO).min(w));
+            let gw = g1 - g0;
+            let rows = j1 - j0 + 2 * HALO;
+            let mut hard = std::mem::take(&mut s.hard);
+            hard.clear();
+            let Scratch {
+                grid,
+                val,
+                err,
+                flag,
+                cols,
+                ..
+            } = &mut *s;
+            grid.resize(rows * gw, 0.0);
+            let x0 = x_edge(g0 as f64 + 0.5, w);
+            for rr in 0..rows {
+                let jj = (j0 + rr) as isize - HALO as isize;
+                let row = &mut grid[rr * gw..(rr + 1) * gw];
+                if jj >= 0 && (jj as usize) < h {
+                    let y = y_edge(jj as f64 + 0.5, h) as f32;
+                    spec_row(model, l, &hv, n, (x0, pw, y), row);
+                } else {
+                    row.fill(0.0);
+                }
+            }
+            let mut samples = (rows * gw) as u64;
+            let base = j0 * w;
+            if cols.xc.len() != w {
+                cols.fill(w);
+            }
+            val.resize(gw, 0.0);
+            err.resize(gw, 0.0);
+            flag.resize(w, 0);
+            for j in j0..j1 {
+                let cy = y_edge(j as f64 + 0.5, h);
+                let rr = j - j0 + HALO;
+                stencil_row(grid, gw, rr, val, err);
+                let (_, fy2, fyw2) = row_extent(j, h);
+                let span = j * w + c0..j * w + c1;
+                spec_pixels(
+                    l,
+                    (&cols.xc[c0..c1], &cols.far2_wide_f32[c0..c1]),
+                    (cy as f32, fyw2 as f32, wide, self.tol),
+                    (&geo.deep[span.clone()], &geo.cov[span.clone()]),
+                    (&val[c0 - g0..c1 - g0], &err[c0 - g0..c1 - g0]),
+                    &mut out[span.start - base..span.end - base],
+                    &mut flag[..c1 - c0],
+                );
+                for i in c0..c1 {
+                    if flag[i - c0] == 0 {
+                        continue;
+                    }
+                    let p = j * w + i;
+                    let cx = x_edge(i as f64 + 0.5, w);
+                    // The pixel lies wholly outside the cull disk.
+                    let (ex, ey) = (
+                        ((cx - px).abs() - hx).max(0.0),
+                        ((cy - py).abs() - hy).max(0.0),
+                    );
+                    if ex * ex + ey * ey > r * r {
+                        continue;
+                    }
+                    let centre = (cx as f32, cy as f32, sphere_z(cx, cy));
+                    let fp = (cols.far2[i] + fy2) as f32;
+                    // A rim pixel needs the rule that clips to the disk.
+                    let crossed = geo.cov[p] < 1.0
+                        || (may_cross(l, centre, half, fp) && may_cross_box(l, square(i, j, w, h)));
+                    hard.push((i, j, crossed));
+                }
+            }
+            samples += integrate_hard(frame, s, &hard, |x, y, z, f| {
+                for k in 0..f.len() {
+                    f[k] = spec_factor(model, l, &hv, n, Vec3::new(x[k], y[k], z[k]));
+                }
+            });
+            for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
+                out[j * w + i - base] = *a as f32;
+            }
+            counters.add(samples, hard.len() as u64);
+            s.hard = hard;
+        });
+    }
+}
+
+/// Lo̅ = bg·(1 − c) + A·c + Σ kd_l ⊙ D̄_l + ks_l ⊙ S̄_l, per pixel.
+fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Film) {
+    let (w, h) = (frame.width, frame.height);
+    let (a, bg) = (frame.ambient, frame.background);
+    film.pixels_mut()[..w * h]
+        .par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(band, out)| {
+            let span = band * BAND * w..band * BAND * w + out.len();
+            recombine_span(
+                frame,
+                a,
+                bg,
+                &geo.cov[span.clone()],
+                lights,
+                span.start,
+                out,
+            );
+        });
+}
+
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn recombine_span(
+    frame: &Frame,
+    a: [f32; 3],
+    bg: [f32; 3],
+    cov: &[f32],
+    lights: &[LightTerms],
+    start: usize,
+    out: &mut [[f32; 3]],
+) {
+    // In chunks, channel-major, so each light's sum vectorises; then
+    // interleaved into the film.
+    const CHUNK: usize = 256;
+    let mut acc = [[0.0f32; CHUNK]; 3];
+    for (c0, out) in (0..out.len()).step_by(CHUNK).zip(out.chunks_mut(CHUNK)) {
+        let n = out.len();
+        let at = start + c0;
+        for (k, acc) in acc.iter_mut().enumerate() {
+            let (bgk, ak) = (bg[k], a[k]);
+            for (v, &c) in acc[..n].iter_mut().zip(&cov[c0..c0 + n]) {
+                *v = bgk + c * (ak - bgk);
+            }
+        }
+        for (fl, t) in frame.lights.iter().zip(lights) {
+            for (on, coef, buf) in [(fl.diffuse, fl.kd, &t.d), (fl.specular, fl.ks, &t.s)] {
+                if !on {
+                    continue;
+                }
+                let src = &buf[at..at + n];
+                for (acc, &ck) in acc.iter_mut().zip(&coef) {
+                    for (v, &x) in acc[..n].iter_mut().zip(src) {
+                        *v += ck * x;
+                    }
+                }
+            }
+        }
+        for (i, px) in out.iter_mut().enumerate() {
+            *px = [acc[0][i], acc[1][i], acc[2][i]];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{PixelMode, RenderSettings, Renderer, Scene};
+    use super::*;
+    use crate::shade::Light;
+
+    fn scene() -> Scene {
+        let mut s = Scene {
+            model: Model::BlinnPhong,
+            lights: vec![
+                Light::directional(Vec3::ONE, Vec3::ONE).expect("valid"),
+                Light::directional(Vec3::new(-1.0, 0.2, 0.5), Vec3::new(0.3, 0.5, 0.9))
+                    .expect("valid"),
+            ],
+            ..Scene::default()
+        };
+        s.material.shininess = 60.0;
+        s.material.kd = 0.5;
+        s
+    }
+
+    /// A renderer that keeps its terms gives, after every kind of change,
+    /// the very pixels a fresh renderer gives, and recomputes only the
+    /// buffers the change invalidates.
+    #[test]
+    fn cached_terms_equal_a_fresh_render_and_recompute_only_what_changed() {
+        let settings = RenderSettings::new(160, 140);
+        let mut kept = Renderer::new();
+        let mut film = Film::new(1, 1);
+        let mut s = scene();
+        kept.render_into(&s, &settings, &mut film);
+        let all = TermPasses {
+            geometry: true,
+            diffuse: 2,
+            specular: 2,
+        };
+        assert_eq!(kept.last_passes(), all);
+        let none = TermPasses::default();
+        type Change = fn(&mut Scene);
+        let changes: [(&str, Change, TermPasses); 11] = [
+            ("ks", |s| s.material.ks = 0.8, none),
+            ("kd", |s| s.material.kd = 0.2, none),
+            ("ka", |s| s.material.ka = 0.9, none),
+            (
+                "colours",
+                |s| {
+                    s.material.diffuse_color = Vec3::new(0.9, 0.1, 0.2);
+                    s.material.specular_color = Vec3::new(0.1, 1.0, 0.5);
+                },
+                none,
+            ),
+            (
+                "ambient and background",
+                |s| {
+                    s.ambient_light = Vec3::new(0.2, 0.4, 0.1);
+                    s.background = Vec3::new(0.05, 0.1, 0.3);
+                },
+                none,
+            ),
+            (
+                "light colour",
+                |s| s.lights[1].set_color(Vec3::new(1.0, 0.2, 0.0)),
+                none,
+            ),
+            (
+                "shininess",
+                |s| s.material.shininess = 150.0,
+                TermPasses {
+                    specular: 2,
+                    ..none
+                },
+            ),
+            (
+                "model",
+                |s| s.model = Model::Phong,
+                TermPasses {
+                    specular: 2,
+                    ..none
+                },
+            ),
+            (
+                "one light moved",
+                |s| {
+                    s.lights[0] =
+                        Light::directional(Vec3::new(0.3, 1.0, 1.0), Vec3::ONE).expect("valid");
+                },
+                TermPasses {
+                    diffuse: 1,
+                    specular: 1,
+                    ..none
+                },
+            ),
+            // Only the first light's ks·colour (1.5) passes 1; the second's
+            // stays at 1.5 · 0.2.
+            (
+                "ks above 1",
+                |s| s.material.ks = 1.5,
+                TermPasses {
+                    specular: 1,
+                    ..none
+                },
+            ),
+            ("kd = 0: no diffuse work", |s| s.material.kd = 0.0, none),
+        ];
+        for (what, change, expect) in changes {
+            change(&mut s);
+            kept.render_into(&s, &settings, &mut film);
+            assert_eq!(kept.last_passes(), expect, "{what}");
+            let fresh = super::super::render(&s, &settings);
+            assert_eq!(
+                film, fresh,
+                "{what}: the cached render differs from a fresh one"
+            );
+        }
+        // A new size recomputes everything; so does `invalidate`.
+        kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
+        assert!(kept.last_passes().geometry);
+        kept.invalidate();
+        kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
+        assert_eq!(kept.last_passes().specular, 2);
+    }
+
+    /// Which scenes the term path takes.
+    #[test]
+    fn the_term_path_covers_directional_lights_without_kinks_or_narrow_lobes() {
+        let takes = |s: &Scene| {
+            let mut f = Frame::empty();
+            f.prepare(s, &RenderSettings::new(128, 128).with_pixel(PixelMode::Aa));
+            covers(&f)
+        };
+        let mut s = scene();
+        assert!(takes(&s));
+        s.material.shininess = 2.0;
+        assert!(!takes(&s), "a kink below n = 8");
+        s.material.shininess = 1e6;
+        assert!(!takes(&s), "a lobe narrower than a few pixels");
+        s.material.shininess = 50.0;
+        s.lights.push(Light::Point {
+            position: Vec3::new(2.0, 2.0, 3.0),
+            color: Vec3::ONE,
+        });
+        assert!(!takes(&s), "a point light");
+    }
+}
