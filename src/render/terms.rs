@@ -19,9 +19,11 @@
 //!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
 //!   diffuse term costs a dot product per pixel; crossed pixels get nodes.
 //! - S̄_l (geometry, L_l, the model and the exponent): evaluated only where
-//!   the lobe can exceed a hundredth of the error bound (its analytic cull
-//!   disk), by the smooth-pixel rule from centre samples where its stencil
-//!   is clean and its error estimate small, by nodes elsewhere.
+//!   the lobe can exceed a hundredth of the error bound (the analytic cull
+//!   radius about the peak normal H, tested per pixel in 3-D: near the rim
+//!   z alone keeps N far from H), by the smooth-pixel rule from centre
+//!   samples where its stencil is clean and its error estimate small, by
+//!   nodes elsewhere.
 //!
 //! Changing ka, kd, ks or a colour therefore only recombines the buffers;
 //! changing n recomputes S̄ alone; moving a light keeps the geometry. The
@@ -947,6 +949,7 @@ impl SpecPass<'_> {
         for_bands(out, w, h, scratch, |out, j0, j1, s| {
             out.fill(0.0);
             let Some(((px, py), r)) = reach else { return };
+            let pz = f64::from(hv.h.z);
             // The columns whose pixels reach into the cull disk (for the
             // band's rows), and the centres their stencils read.
             let (yb, yt) = (y_edge(j1 as f64, h), y_edge(j0 as f64, h));
@@ -1006,7 +1009,7 @@ impl SpecPass<'_> {
                 let cy = y_edge(j as f64 + 0.5, h);
                 let rr = j - j0 + HALO;
                 stencil_row(grid, gw, rr, val, err);
-                let (_, fy2, fyw2) = row_extent(j, h);
+                let (ny2, fy2, fyw2) = row_extent(j, h);
                 let span = j * w + c0..j * w + c1;
                 spec_pixels(
                     l,
@@ -1023,12 +1026,18 @@ impl SpecPass<'_> {
                     }
                     let p = j * w + i;
                     let cx = x_edge(i as f64 + 0.5, w);
-                    // The pixel lies wholly outside the cull disk.
+                    // Every normal over the pixel lies farther than the cull
+                    // radius from the peak normal H, in 3-D: the lobe bounds
+                    // hold for |N − H| (the image distance is its shadow),
+                    // and near the rim z alone keeps N far from H.
                     let (ex, ey) = (
                         ((cx - px).abs() - hx).max(0.0),
                         ((cy - py).abs() - hy).max(0.0),
                     );
-                    if ex * ex + ey * ey > r * r {
+                    let z_lo = (1.0 - (cols.far2[i] + fy2)).max(0.0).sqrt();
+                    let z_hi = (1.0 - (cols.near2[i] + ny2)).max(0.0).sqrt();
+                    let ez = (z_lo - pz).max(pz - z_hi).max(0.0);
+                    if ex * ex + ey * ey + ez * ez > r * r {
                         continue;
                     }
                     let centre = (cx as f32, cy as f32, sphere_z(cx, cy));
