@@ -410,7 +410,7 @@ struct Columns {
     /// x² of the stencil's farthest centres: two pixels out, the centre
     /// itself, one pixel out (paired with y² of the centre, two pixels out
     /// and one pixel out, see [`stencil_inside`]).
-    stencil_x2: Vec<[f64; 3]>,
+    stencil_x2: [Vec<f64>; 3],
     /// The last two in f32.
     far2_f32: Vec<f32>,
     far2_wide_f32: Vec<f32>,
@@ -423,7 +423,9 @@ impl Columns {
         self.near2.clear();
         self.far2.clear();
         self.far2_wide.clear();
-        self.stencil_x2.clear();
+        for v in &mut self.stencil_x2 {
+            v.clear();
+        }
         for i in 0..w {
             let cx = x_edge(i as f64 + 0.5, w);
             let (near, far) = ((cx.abs() - 0.5 * pw).max(0.0), cx.abs() + 0.5 * pw);
@@ -433,11 +435,9 @@ impl Columns {
             // The stencil's centres reach two pixels along the axes and
             // one along the diagonals; with their pixels' half sides.
             self.far2_wide.push((far + 2.0 * pw) * (far + 2.0 * pw));
-            self.stencil_x2.push([
-                (cx.abs() + 2.0 * pw).powi(2),
-                cx * cx,
-                (cx.abs() + pw).powi(2),
-            ]);
+            self.stencil_x2[0].push((cx.abs() + 2.0 * pw).powi(2));
+            self.stencil_x2[1].push(cx * cx);
+            self.stencil_x2[2].push((cx.abs() + pw).powi(2));
         }
         self.far2_f32.clear();
         self.far2_f32.extend(self.far2.iter().map(|&v| v as f32));
@@ -490,7 +490,9 @@ fn geometry_row(
     flag: &mut [u8],
 ) {
     let w = cov.len();
-    let (xc, near2, sx2) = (&cols.xc[..w], &cols.near2[..w], &cols.stencil_x2[..w]);
+    let (xc, near2) = (&cols.xc[..w], &cols.near2[..w]);
+    let [sxa, sxb, sxc] = &cols.stencil_x2;
+    let (sxa, sxb, sxc) = (&sxa[..w], &sxb[..w], &sxc[..w]);
     let (zbar, err, mx, my, mz, flag) = (
         &zbar[..w],
         &err[..w],
@@ -499,20 +501,22 @@ fn geometry_row(
         &mut mz[..w],
         &mut flag[..w],
     );
+    // Flags as 0/1 bytes combined with & and |, so the loop has no branch.
+    let rows_ok = u8::from(rows_ok);
     for i in 0..w {
-        let outside = near2[i] + ny2 >= 1.0;
-        let deep = rows_ok && stencil_inside(sx2[i], sy2);
-        let smooth = deep && err[i] <= tol;
-        let inside = f32::from(u8::from(!outside));
+        let outside = u8::from(near2[i] + ny2 >= 1.0);
+        let deep = rows_ok
+            & u8::from(sxa[i] + sy2[0] < 1.0)
+            & u8::from(sxb[i] + sy2[1] < 1.0)
+            & u8::from(sxc[i] + sy2[2] < 1.0);
+        let smooth = deep & u8::from(err[i] <= tol);
+        let inside = f32::from(1 - outside);
         cov[i] = inside;
         mx[i] = inside * xc[i];
         my[i] = inside * yc;
         mz[i] = inside * zbar[i];
-        flag[i] = if !outside && !smooth {
-            NEEDS_NODES
-        } else {
-            u8::from(deep)
-        };
+        let needs = (1 - outside) & (1 - smooth);
+        flag[i] = needs * NEEDS_NODES + (1 - needs) * deep;
     }
 }
 
@@ -592,17 +596,43 @@ fn geometry_pass(
                     ),
                     &mut deep[span.clone()],
                 );
+                let (_, fy2, _) = row_extent(j, h);
+                let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
+                let area = (x_edge(1.0, w) - x_edge(0.0, w)) * (y1 - y0);
+                // F at the right corners of the last pixel done in closed
+                // form, shared with its right neighbour.
+                let mut right: Option<(usize, f64, f64)> = None;
                 for i in 0..w {
                     let p = span.start + i;
                     if deep[p] != NEEDS_NODES {
                         continue;
                     }
-                    // Nodes: of the covered part for a rim pixel, of the whole
-                    // square (with the √ map toward the rim) otherwise.
-                    let rim = cols.far2[i] + row_extent(j, h).1 >= 1.0;
+                    let rim = cols.far2[i] + fy2 >= 1.0;
                     let deep_stencil = j >= HALO
                         && j + HALO < h
-                        && stencil_inside(cols.stencil_x2[i], stencil_y2(j, h));
+                        && stencil_inside(
+                            cols.stencil_x2.each_ref().map(|v| v[i]),
+                            stencil_y2(j, h),
+                        );
+                    deep[p] = u8::from(deep_stencil);
+                    hard += 1;
+                    if !rim && CAP_ROUNDING / area <= f64::from(tol) {
+                        // Wholly inside: x and y average to the centre's, z̄
+                        // in closed form from the four corners.
+                        let (x0, x1) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
+                        let (f00, f01) = match right {
+                            Some((k, b, t)) if k + 1 == i => (b, t),
+                            _ => (cap_volume(x0, y0), cap_volume(x0, y1)),
+                        };
+                        let (f10, f11) = (cap_volume(x1, y0), cap_volume(x1, y1));
+                        right = Some((i, f10, f11));
+                        samples += 4;
+                        let zbar = ((f11 - f01) - (f10 - f00)) / area;
+                        (cov[p], mx[p], my[p], mz[p]) = (1.0, cols.xc[i], yc, zbar as f32);
+                        continue;
+                    }
+                    // Nodes: of the covered part for a rim pixel, of the whole
+                    // square (with the √ map toward the rim) otherwise.
                     let mut a = [0.0f64; 4];
                     let mut emit = |x: f64, y: f64, z: f64, wt: f64| {
                         a[0] += wt;
@@ -617,19 +647,36 @@ fn geometry_pass(
                     } else {
                         uncrossed_pixel_nodes(bare, sq, &mut emit);
                     }
-                    hard += 1;
                     (cov[p], mx[p], my[p], mz[p]) = (
                         if rim { a[0].min(1.0) as f32 } else { 1.0 },
                         a[1] as f32,
                         a[2] as f32,
                         a[3] as f32,
                     );
-                    deep[p] = u8::from(deep_stencil);
                 }
             }
             counters.add(samples, hard);
         });
 }
+
+/// ∫₀ˣ∫₀ʸ √(1 − u² − v²) dv du for (x, y) inside the disk (signed: odd in
+/// x and in y), in closed form: with s = √(1 − x² − y²),
+///
+///   F = [2xys + x(3 − x²)·atan(y/s) + y(3 − y²)·atan(x/s) − 2·atan(xy/s)] / 6
+///
+/// (differentiate twice: ∂²F/∂x∂y = s). The volume under the sphere over a
+/// pixel wholly inside the disk is F's four-corner difference.
+fn cap_volume(x: f64, y: f64) -> f64 {
+    let s = (1.0 - x * x - y * y).max(0.0).sqrt();
+    (2.0 * x * y * s + x * (3.0 - x * x) * y.atan2(s) + y * (3.0 - y * y) * x.atan2(s)
+        - 2.0 * (x * y).atan2(s))
+        / 6.0
+}
+
+/// A bound on the rounding in a four-corner difference of [`cap_volume`]
+/// (each value is below ⅓ and correct to a few ulp): divided by the
+/// pixel's area, the error of z̄ it allows.
+const CAP_ROUNDING: f64 = 1e-15;
 
 /// Whether the plane a·N = 0 may cross the box of half sides (hx, hy) about
 /// the centre (cx, cy, cz) on the sphere (Taylor about the centre, as in
@@ -1249,6 +1296,60 @@ mod tests {
         kept.invalidate();
         kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
         assert_eq!(kept.last_passes().specular, 2);
+    }
+
+    /// The closed-form volume under the sphere against a fine Gauss–Legendre
+    /// integral of the exact inner integral, over boxes wholly inside the
+    /// disk, near the rim among them.
+    #[test]
+    fn cap_volume_is_the_volume_under_the_sphere() {
+        let inner = |u: f64, y0: f64, y1: f64| {
+            let a2 = 1.0 - u * u;
+            let a = a2.sqrt();
+            let g = |v: f64| 0.5 * (v * (a2 - v * v).max(0.0).sqrt() + a2 * (v / a).asin());
+            g(y1) - g(y0)
+        };
+        // Composite 5-point Gauss–Legendre in u.
+        let t = [
+            -0.906_179_845_938_664,
+            -0.538_469_310_105_683,
+            0.0,
+            0.538_469_310_105_683,
+            0.906_179_845_938_664,
+        ];
+        let wt = [
+            0.236_926_885_056_189,
+            0.478_628_670_499_366,
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+        ];
+        for (x0, x1, y0, y1) in [
+            (0.1, 0.3, 0.2, 0.25),
+            (-0.5, -0.45, 0.3, 0.36),
+            (0.69, 0.70, 0.70, 0.71),
+            (-0.2, 0.1, -0.9, -0.85),
+            (0.99, 0.995, -0.05, 0.0),
+        ] {
+            let closed =
+                cap_volume(x1, y1) - cap_volume(x0, y1) - cap_volume(x1, y0) + cap_volume(x0, y0);
+            let pieces = 200;
+            let mut num = 0.0;
+            for k in 0..pieces {
+                let (a, b) = (
+                    x0 + (x1 - x0) * k as f64 / pieces as f64,
+                    x0 + (x1 - x0) * (k + 1) as f64 / pieces as f64,
+                );
+                for (&ti, &wi) in t.iter().zip(&wt) {
+                    num += 0.5 * (b - a) * wi * inner(0.5 * (a + b) + 0.5 * (b - a) * ti, y0, y1);
+                }
+            }
+            let area = (x1 - x0) * (y1 - y0);
+            assert!(
+                ((closed - num) / area).abs() < 1e-11,
+                "[{x0}, {x1}]×[{y0}, {y1}]: {closed} vs {num}"
+            );
+        }
     }
 
     /// Which scenes the term path takes.
