@@ -601,7 +601,7 @@ fn geometry_pass(
                 let area = (x_edge(1.0, w) - x_edge(0.0, w)) * (y1 - y0);
                 // F at the right corners of the last pixel done in closed
                 // form, shared with its right neighbour.
-                let mut right: Option<(usize, f64, f64)> = None;
+                let mut right: Option<(usize, [f64; 4], [f64; 4])> = None;
                 for i in 0..w {
                     let p = span.start + i;
                     if deep[p] != NEEDS_NODES {
@@ -616,19 +616,30 @@ fn geometry_pass(
                         );
                     deep[p] = u8::from(deep_stencil);
                     hard += 1;
-                    if !rim && CAP_ROUNDING / area <= f64::from(tol) {
-                        // Wholly inside: x and y average to the centre's, z̄
-                        // in closed form from the four corners.
+                    if CAP_ROUNDING / area <= f64::from(tol) {
+                        // In closed form from the four corners: the covered
+                        // area and ∫x, ∫y, ∫z over it.
                         let (x0, x1) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
-                        let (f00, f01) = match right {
+                        let (v00, v01) = match right {
                             Some((k, b, t)) if k + 1 == i => (b, t),
-                            _ => (cap_volume(x0, y0), cap_volume(x0, y1)),
+                            _ => (corner_moments(x0, y0), corner_moments(x0, y1)),
                         };
-                        let (f10, f11) = (cap_volume(x1, y0), cap_volume(x1, y1));
-                        right = Some((i, f10, f11));
+                        let (v10, v11) = (corner_moments(x1, y0), corner_moments(x1, y1));
+                        right = Some((i, v10, v11));
                         samples += 4;
-                        let zbar = ((f11 - f01) - (f10 - f00)) / area;
-                        (cov[p], mx[p], my[p], mz[p]) = (1.0, cols.xc[i], yc, zbar as f32);
+                        let m: [f64; 4] =
+                            std::array::from_fn(|k| ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area);
+                        (cov[p], mx[p], my[p], mz[p]) = if rim {
+                            (
+                                m[0].clamp(0.0, 1.0) as f32,
+                                m[1] as f32,
+                                m[2] as f32,
+                                m[3] as f32,
+                            )
+                        } else {
+                            // x and y average to the centre's exactly.
+                            (1.0, cols.xc[i], yc, m[3] as f32)
+                        };
                         continue;
                     }
                     // Nodes: of the covered part for a rim pixel, of the whole
@@ -671,6 +682,39 @@ fn cap_volume(x: f64, y: f64) -> f64 {
     (2.0 * x * y * s + x * (3.0 - x * x) * y.atan2(s) + y * (3.0 - y * y) * x.atan2(s)
         - 2.0 * (x * y).atan2(s))
         / 6.0
+}
+
+/// Over the part of [0, x]×[0, y] inside the disk (signed, as integrals
+/// from 0 are): its area and the integrals of u, v and √(1 − u² − v²), in
+/// closed form. Where the corner lies outside the disk the region is the
+/// rectangle up to x₀ = √(1 − y²) and, beyond, the strip under the circle:
+///
+///   A  = x₀y + [½(u√(1−u²) + asin u)]_{x₀}^{x}
+///   ∫u = x₀²y/2 + [−(1−u²)^{3/2}/3]_{x₀}^{x}
+///   ∫v = x₀y²/2 + [(u − u³/3)/2]_{x₀}^{x}
+///   ∫z = F(x₀, y) + [π/4·(u − u³/3)]_{x₀}^{x}
+///
+/// (F is [`cap_volume`]; over the strip each column is a quarter disk of
+/// radius √(1 − u²) and volume π/4·(1 − u²)).
+fn corner_moments(x: f64, y: f64) -> [f64; 4] {
+    let (sx, sy) = (x.signum(), y.signum());
+    let (x, y) = (x.abs().min(1.0), y.abs().min(1.0));
+    let m = if x * x + y * y <= 1.0 {
+        [x * y, 0.5 * x * x * y, 0.5 * x * y * y, cap_volume(x, y)]
+    } else {
+        let x0 = (1.0 - y * y).max(0.0).sqrt().min(x);
+        let seg = |u: f64| 0.5 * (u * (1.0 - u * u).max(0.0).sqrt() + u.asin());
+        let cube = |u: f64| (1.0 - u * u).max(0.0).powf(1.5) / 3.0;
+        let poly = |u: f64| u - u * u * u / 3.0;
+        [
+            x0 * y + (seg(x) - seg(x0)),
+            0.5 * x0 * x0 * y + (cube(x0) - cube(x)),
+            0.5 * x0 * y * y + 0.5 * (poly(x) - poly(x0)),
+            cap_volume(x0, y) + std::f64::consts::FRAC_PI_4 * (poly(x) - poly(x0)),
+        ]
+    };
+    // The integrands 1 and z are even in u and v, u is odd in u, v in v.
+    [sx * sy * m[0], sy * m[1], sx * m[2], sx * sy * m[3]]
 }
 
 /// A bound on the rounding in a four-corner difference of [`cap_volume`]
@@ -1350,6 +1394,71 @@ mod tests {
                 "[{x0}, {x1}]×[{y0}, {y1}]: {closed} vs {num}"
             );
         }
+    }
+
+    /// The closed-form coverage and moments of pixels on the rim against
+    /// the node rule the general renderer integrates them with.
+    #[test]
+    fn corner_moments_match_the_node_rule_on_the_rim() {
+        let bare = Frame::empty();
+        let mut breaks = Breaks::default();
+        let (w, h) = (97, 61);
+        let mut checked = 0;
+        for j in 0..h {
+            for i in 0..w {
+                let (x0, x1, y0, y1) = square(i, j, w, h);
+                let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+                let (hx, hy) = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
+                if near2(cx, cy, hx, hy) >= 1.0 || far2(cx, cy, hx, hy) < 1.0 {
+                    continue;
+                }
+                let area = (x1 - x0) * (y1 - y0);
+                let (a, b, c, d) = (
+                    corner_moments(x1, y1),
+                    corner_moments(x0, y1),
+                    corner_moments(x1, y0),
+                    corner_moments(x0, y0),
+                );
+                let closed: [f64; 4] = std::array::from_fn(|k| (a[k] - b[k] - c[k] + d[k]) / area);
+                let mut n = [0.0f64; 4];
+                hard_pixel_nodes(&bare, (x0, x1, y0, y1), &mut breaks, |x, y, z, wt| {
+                    n[0] += wt;
+                    n[1] += wt * x;
+                    n[2] += wt * y;
+                    n[3] += wt * z;
+                });
+                for k in 0..4 {
+                    // The node rule's own error reaches 1.2e-6 at this
+                    // coarse size (checked below against exact values).
+                    assert!(
+                        (closed[k] - n[k]).abs() < 2e-6,
+                        "pixel ({i}, {j}) moment {k}: closed {} nodes {}",
+                        closed[k],
+                        n[k]
+                    );
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{checked} rim pixels");
+        // Three pixels against values computed apart: the coverage of
+        // (43, 2) by a 2·10⁶-point midpoint sum of the chord, ∫z of (48, 2)
+        // and (11, 15) by mpmath's quadrature (25–30 digits) of the exact
+        // inner integral (the node rule: 0.047803015886, 0.019300151131,
+        // 0.062900187781).
+        let pixel = |i: usize, j: usize| {
+            let (x0, x1, y0, y1) = square(i, j, w, h);
+            let c = [(x1, y1, 1.0), (x0, y1, -1.0), (x1, y0, -1.0), (x0, y0, 1.0)];
+            let sum = |k: usize| {
+                c.iter()
+                    .map(|&(x, y, s)| s * corner_moments(x, y)[k])
+                    .sum::<f64>()
+            };
+            [0, 1, 2, 3].map(|k| sum(k) / ((x1 - x0) * (y1 - y0)))
+        };
+        assert!((pixel(43, 2)[0] - 0.047_803_119_167_659_6).abs() < 1e-12);
+        assert!((pixel(48, 2)[3] - 0.019_299_603_971_474_92).abs() < 1e-12);
+        assert!((pixel(11, 15)[3] - 0.062_899_004_286_408_42).abs() < 1e-12);
     }
 
     /// Which scenes the term path takes.
