@@ -13,8 +13,9 @@
 //! - Geometry (the image size and the error bound only): c and the mean
 //!   normal m = (1/area)·∫ N over the covered part. Inside, x and y are
 //!   linear, so m = (x_c, y_c, z̄) with z̄ from the smooth-pixel rule on the
-//!   centre values of z; pixels near or on the rim get Gauss–Legendre nodes
-//!   (see `adaptive`).
+//!   centre values of z; near and on the rim, where that rule's estimate
+//!   is too large, c and ∫x, ∫y, ∫z in closed form from the pixel's four
+//!   corners ([`corner_moments`]).
 //! - D̄_l (geometry and L_l): where the terminator does not cross the pixel,
 //!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
 //!   diffuse term costs a dot product per pixel; crossed pixels get nodes.
