@@ -22,6 +22,7 @@
 //! absorbs the √ behaviour of N near the rim and of chords near tangencies.
 
 use super::frame::{Frame, FrameLight, Kink};
+use super::kernel::Batch;
 use glam::DVec3;
 
 /// Gauss–Legendre nodes and weights on [0, 1], order 5: exact for degree 9.
@@ -118,6 +119,48 @@ fn lobe_near(
     let (px, py) = lobe.peak;
     let dist = ((x - px).powi(2) + (y - py).powi(2)).sqrt();
     (dist <= radius + reach).then_some((px, py, lobe.sigma, lobe.sigma_min))
+}
+
+/// Pixel centres on each side that the smooth-pixel rule reads.
+pub(crate) const STENCIL_HALO: usize = 2;
+
+/// The smooth-pixel rule on one field `g` (row-major, `gw` columns) for
+/// every column of grid row `rr` with a full stencil (the grid holds rows
+/// rr − 2 ..= rr + 2): the box average from centre values to O(h⁶) into
+/// `value`, and `err[k] = max(err[k], |h⁴ term|)`, the error estimate.
+/// The two columns at each end are left as they are. One pass over
+/// slices, so it vectorises.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
+    const H: usize = STENCIL_HALO;
+    if gw < 2 * H + 1 {
+        return;
+    }
+    let n = gw - 2 * H;
+    let row = |dr: usize, di: usize| &g[(rr + dr - H) * gw + di..(rr + dr - H) * gw + di + n];
+    let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
+    let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
+    let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
+    let (value, err) = (&mut value[H..H + n], &mut err[H..H + n]);
+    for k in 0..n {
+        let f = m[k];
+        let d2x = l1[k] - 2.0 * f + r1[k];
+        let d2y = u1[k] - 2.0 * f + d1[k];
+        let d4x = l2[k] - 4.0 * l1[k] + 6.0 * f - 4.0 * r1[k] + r2[k];
+        let d4y = u2[k] - 4.0 * u1[k] + 6.0 * f - 4.0 * d1[k] + d2[k];
+        let up = ul[k] - 2.0 * u1[k] + ur[k];
+        let down = dl[k] - 2.0 * d1[k] + dr[k];
+        let mixed = up - 2.0 * d2x + down;
+        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
+        // The average of a non-negative function is non-negative; the
+        // difference terms can undershoot by rounding next to a dark region.
+        value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+        err[k] = err[k].max(h4.abs());
+    }
 }
 
 /// A pixel entirely outside the disk: it shows the background.
@@ -367,6 +410,74 @@ fn tangent_y_breaks(
             }
             prev = (y, v);
         }
+    }
+}
+
+/// Hard-pixel nodes shaded in one batch.
+const FLUSH: usize = 4096;
+
+/// Queues the quadrature nodes of hard pixels and hands them over in
+/// batches, so the shading of nodes runs over whole slices.
+#[derive(Debug, Default)]
+pub(crate) struct NodeQueue {
+    batch: Batch,
+    owner: Vec<usize>,
+    weight: Vec<f64>,
+    breaks: Breaks,
+}
+
+impl NodeQueue {
+    /// Queues the nodes of every pixel of `pixels` (its square and whether
+    /// a curve may cross it: the hard-pixel rule then, the uncrossed rule
+    /// otherwise) and calls `flush(batch, owner, weight)` whenever a batch
+    /// is full and at the end: node k belongs to the `owner[k]`-th pixel
+    /// with weight `weight[k]` (a pixel's weights sum to its covered
+    /// fraction). Returns the number of nodes.
+    pub fn integrate(
+        &mut self,
+        frame: &Frame,
+        pixels: impl Iterator<Item = ((f64, f64, f64, f64), bool)>,
+        mut flush: impl FnMut(&mut Batch, &[usize], &[f64]),
+    ) -> u64 {
+        let Self {
+            batch,
+            owner,
+            weight,
+            breaks,
+        } = self;
+        batch.clear();
+        owner.clear();
+        weight.clear();
+        // Room for a full batch and one more pixel's nodes: kept across
+        // frames, so warm frames never grow these buffers.
+        batch.reserve(2 * FLUSH);
+        owner.reserve(2 * FLUSH);
+        weight.reserve(2 * FLUSH);
+        let mut nodes = 0u64;
+        let mut hand_over = |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>| {
+            nodes += batch.len() as u64;
+            flush(batch, owner, weight);
+            batch.clear();
+            owner.clear();
+            weight.clear();
+        };
+        for (k, (square, crossed)) in pixels.enumerate() {
+            let emit = |x, y, z, wt| {
+                batch.push_normal(x, y, z);
+                owner.push(k);
+                weight.push(wt);
+            };
+            if crossed {
+                hard_pixel_nodes(frame, square, breaks, emit);
+            } else {
+                uncrossed_pixel_nodes(frame, square, emit);
+            }
+            if batch.len() >= FLUSH {
+                hand_over(batch, owner, weight);
+            }
+        }
+        hand_over(batch, owner, weight);
+        nodes
     }
 }
 

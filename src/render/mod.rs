@@ -100,39 +100,33 @@ mod tests {
         }
     }
 
-    /// The output does not depend on the number of threads.
+    /// The output does not depend on the number of threads, on the term
+    /// path (directional lights) and the general one (a point light).
     #[test]
     fn identical_for_any_thread_count() {
-        let scene = Scene {
-            model: crate::Model::Phong,
-            ..Scene::default()
-        };
         let settings = RenderSettings::new(200, 150);
-        let with = |threads| {
+        let with = |scene: &Scene, threads| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .expect("pool");
-            pool.install(|| render(&scene, &settings))
+            pool.install(|| render(scene, &settings))
         };
-        let one = with(1);
-        assert_eq!(one, with(2));
-        assert_eq!(one, with(5));
-        // The general aa path too (a point light).
-        let scene = Scene {
+        let directional = Scene {
+            model: crate::Model::Phong,
+            ..Scene::default()
+        };
+        let point = Scene {
             lights: vec![Light::Point {
                 position: Vec3::new(-2.0, 1.0, 3.0),
                 color: Vec3::ONE,
             }],
             ..Scene::default()
         };
-        let with = |threads| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .expect("pool");
-            pool.install(|| render(&scene, &settings))
-        };
-        assert_eq!(with(1), with(2));
+        for scene in [&directional, &point] {
+            let one = with(scene, 1);
+            assert_eq!(one, with(scene, 2));
+            assert_eq!(one, with(scene, 5));
+        }
     }
 }

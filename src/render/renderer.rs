@@ -1,7 +1,7 @@
 //! The renderer: owns its scratch buffers, renders into a film it is given.
 
 use super::adaptive::{
-    Breaks, CROSSED, OUTSIDE, UNCROSSED, classify_row, hard_pixel_nodes, uncrossed_pixel_nodes,
+    CROSSED, NodeQueue, OUTSIDE, STENCIL_HALO, UNCROSSED, classify_row, smooth_rule_row,
 };
 use super::frame::{Frame, FrameLight};
 use super::kernel::{Batch, shade};
@@ -15,11 +15,9 @@ use std::sync::{Mutex, PoisonError};
 
 /// Rows per band. Bands are the unit of parallel work; their layout depends
 /// only on the image size, so the output is the same for any thread count.
-const BAND: usize = 32;
+pub(crate) const BAND: usize = 32;
 /// Pixel centres beyond the band that the smooth-pixel rule reads.
-const HALO: usize = 2;
-/// Hard-pixel nodes shaded in one batch.
-const FLUSH: usize = 4096;
+const HALO: usize = STENCIL_HALO;
 
 /// What one render did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -71,10 +69,7 @@ struct Scratch {
     hard: Vec<(usize, usize, bool)>,
     /// Per hard pixel: Σ w·Lo (r, g, b) and Σ w (covered fraction).
     acc: Vec<[f64; 4]>,
-    /// Per queued node: its hard pixel and weight.
-    owner: Vec<usize>,
-    weight: Vec<f64>,
-    breaks: Breaks,
+    nodes: NodeQueue,
 }
 
 impl Default for Renderer {
@@ -157,27 +152,42 @@ impl Renderer {
         }
         let samples = AtomicU64::new(0);
         let hard = AtomicU64::new(0);
-        let (frame, scratch) = (&self.frame, &self.scratch);
-        film.pixels_mut()
-            .par_chunks_mut(BAND * w)
-            .enumerate()
-            .for_each(|(band, out)| {
-                let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-                let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
-                let j0 = band * BAND;
-                let j1 = (j0 + BAND).min(h);
-                let (n, k) = match settings.pixel {
-                    PixelMode::Centre => (centre_band(frame, &mut s, j0, j1, out), 0),
-                    PixelMode::Aa => aa_band(frame, &mut s, j0, j1, out),
-                };
-                samples.fetch_add(n, Ordering::Relaxed);
-                hard.fetch_add(k, Ordering::Relaxed);
-            });
+        let frame = &self.frame;
+        for_bands(film.pixels_mut(), w, h, &self.scratch, |out, j0, j1, s| {
+            let (n, k) = match settings.pixel {
+                PixelMode::Centre => (centre_band(frame, s, j0, j1, out), 0),
+                PixelMode::Aa => aa_band(frame, s, j0, j1, out),
+            };
+            samples.fetch_add(n, Ordering::Relaxed);
+            hard.fetch_add(k, Ordering::Relaxed);
+        });
         RenderStats {
             samples: samples.into_inner(),
             hard_pixels: hard.into_inner(),
         }
     }
+}
+
+/// Runs `f(band's rows, first row, end row, scratch)` over the bands of
+/// [`BAND`] rows of a w×h buffer in parallel, each with a scratch of its
+/// thread's. The bands depend only on the size, so the output does not
+/// depend on the thread count.
+pub(crate) fn for_bands<T: Send, S: Send>(
+    buf: &mut [T],
+    w: usize,
+    h: usize,
+    scratch: &[Mutex<S>],
+    f: impl Fn(&mut [T], usize, usize, &mut S) + Sync,
+) {
+    buf[..w * h]
+        .par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(band, out)| {
+            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+            let j0 = band * BAND;
+            f(out, j0, (j0 + BAND).min(h), &mut s);
+        });
 }
 
 /// The indices of a row of `n` samples x₀ + k·dx at height y where a light's
@@ -250,9 +260,7 @@ fn aa_band(
         row_ok,
         hard,
         acc,
-        owner,
-        weight,
-        breaks,
+        nodes,
     } = s;
     for g in grid.iter_mut() {
         g.resize(rows * w, 0.0);
@@ -336,32 +344,7 @@ fn aa_band(
     // 3. Integrate the hard pixels, shading their nodes in batches.
     acc.clear();
     acc.resize(hard.len(), [0.0; 4]);
-    owner.clear();
-    weight.clear();
-    batch.clear();
-    // Room for a full batch and one more pixel's nodes: kept across frames,
-    // so warm frames never grow these buffers.
-    batch.reserve(2 * FLUSH);
-    owner.reserve(2 * FLUSH);
-    weight.reserve(2 * FLUSH);
-    let flush =
-        |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>, acc: &mut [[f64; 4]]| {
-            shade(frame, batch);
-            for k in 0..batch.len() {
-                let a = &mut acc[owner[k]];
-                let wk = weight[k];
-                a[0] += wk * f64::from(batch.r[k]);
-                a[1] += wk * f64::from(batch.g[k]);
-                a[2] += wk * f64::from(batch.b[k]);
-                a[3] += wk;
-            }
-            let n = batch.len() as u64;
-            batch.clear();
-            owner.clear();
-            weight.clear();
-            n
-        };
-    for (p, &(i, jr, crossed)) in hard.iter().enumerate() {
+    let squares = hard.iter().map(|&(i, jr, crossed)| {
         let j = j0 + jr;
         let square = (
             x_edge(i as f64, w),
@@ -369,21 +352,19 @@ fn aa_band(
             y_edge(j as f64 + 1.0, h),
             y_edge(j as f64, h),
         );
-        let emit = |x, y, z, wt| {
-            batch.push_normal(x, y, z);
-            owner.push(p);
-            weight.push(wt);
-        };
-        if crossed {
-            hard_pixel_nodes(frame, square, breaks, emit);
-        } else {
-            uncrossed_pixel_nodes(frame, square, emit);
+        (square, crossed)
+    });
+    samples += nodes.integrate(frame, squares, |batch, owner, weight| {
+        shade(frame, batch);
+        for k in 0..batch.len() {
+            let a = &mut acc[owner[k]];
+            let wk = weight[k];
+            a[0] += wk * f64::from(batch.r[k]);
+            a[1] += wk * f64::from(batch.g[k]);
+            a[2] += wk * f64::from(batch.b[k]);
+            a[3] += wk;
         }
-        if batch.len() >= FLUSH {
-            samples += flush(batch, owner, weight, acc);
-        }
-    }
-    samples += flush(batch, owner, weight, acc);
+    });
     for (&(i, jr, _), a) in hard.iter().zip(acc.iter()) {
         let outside = (1.0 - a[3]).max(0.0);
         out[jr * w + i] = std::array::from_fn(|c| (a[c] + outside * f64::from(bg[c])) as f32);
@@ -454,14 +435,8 @@ fn uniform_stencil(code: &[u32], w: usize, rr: usize, i: usize) -> bool {
 }
 
 /// The smooth-pixel rule (see `adaptive`) for every pixel of band row `rr`
-/// with a full stencil: the box average from centre samples to O(h⁶), and
-/// the size of its h⁴ term as the error estimate. One pass per channel over
-/// whole rows, so it vectorises.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "x86_64+sse4.1",
-))]
+/// with a full stencil, per channel, the error estimate the largest over
+/// the channels.
 fn smooth_row(
     grid: &[Vec<f32>; 3],
     w: usize,
@@ -474,28 +449,7 @@ fn smooth_row(
         err.fill(f32::INFINITY);
         return;
     }
-    let n = w - 2 * HALO;
     for (g, value) in grid.iter().zip(value.iter_mut()) {
-        let row =
-            |dr: usize, di: usize| &g[(rr + dr - HALO) * w + di..(rr + dr - HALO) * w + di + n];
-        let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
-        let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
-        let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
-        let (value, err) = (&mut value[HALO..HALO + n], &mut err[HALO..HALO + n]);
-        for k in 0..n {
-            let f = m[k];
-            let d2x = l1[k] - 2.0 * f + r1[k];
-            let d2y = u1[k] - 2.0 * f + d1[k];
-            let d4x = l2[k] - 4.0 * l1[k] + 6.0 * f - 4.0 * r1[k] + r2[k];
-            let d4y = u2[k] - 4.0 * u1[k] + 6.0 * f - 4.0 * d1[k] + d2[k];
-            let up = ul[k] - 2.0 * u1[k] + ur[k];
-            let down = dl[k] - 2.0 * d1[k] + dr[k];
-            let mixed = up - 2.0 * d2x + down;
-            let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
-            // The average of a non-negative function is non-negative; the
-            // difference terms can undershoot by rounding next to a dark region.
-            value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
-            err[k] = err[k].max(h4.abs());
-        }
+        smooth_rule_row(g, w, rr, value, err);
     }
 }

@@ -36,10 +36,12 @@
 //! `frame::KINK_BELOW`, highlights narrower than a few pixels) take the
 //! general path in `renderer`.
 
-use super::adaptive::{Breaks, hard_pixel_nodes, uncrossed_pixel_nodes};
+use super::adaptive::{
+    Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row, uncrossed_pixel_nodes,
+};
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
-use super::kernel::Batch;
+use super::renderer::{BAND, for_bands};
 use super::view::{x_edge, y_edge};
 use crate::shade::{HalfVector, Model, blinn_phong, phong};
 use glam::Vec3;
@@ -47,13 +49,8 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, PoisonError};
 
-/// Rows per band, the unit of parallel work (fixed, so the output does not
-/// depend on the thread count).
-const BAND: usize = 32;
 /// Pixel centres beyond a pixel that the smooth-pixel rule reads.
-const HALO: usize = 2;
-/// Hard-pixel nodes evaluated in one batch.
-const FLUSH: usize = 4096;
+const HALO: usize = STENCIL_HALO;
 
 /// Whether a prepared frame can be rendered from cached terms: the lab
 /// sphere (the caller checks) with directional lights only, no lobe kink
@@ -134,12 +131,10 @@ pub(crate) struct Terms {
 
 #[derive(Debug, Default)]
 struct Scratch {
-    batch: Batch,
+    nodes: NodeQueue,
     breaks: Breaks,
     /// Centre values of a band and its halo (z, or the specular factor).
     grid: Vec<f32>,
-    owner: Vec<usize>,
-    weight: Vec<f64>,
     hard: Vec<(usize, usize, bool)>,
     acc: Vec<f64>,
     cols: Columns,
@@ -299,26 +294,6 @@ impl Counters {
     }
 }
 
-/// Runs `f(band, first row, rows, scratch)` over the bands of a w×h buffer
-/// in parallel.
-fn for_bands<T: Send>(
-    buf: &mut [T],
-    w: usize,
-    h: usize,
-    scratch: &[Mutex<Scratch>],
-    f: impl Fn(&mut [T], usize, usize, &mut Scratch) + Sync,
-) {
-    buf[..w * h]
-        .par_chunks_mut(BAND * w)
-        .enumerate()
-        .for_each(|(band, out)| {
-            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
-            let j0 = band * BAND;
-            f(out, j0, (j0 + BAND).min(h), &mut s);
-        });
-}
-
 /// The pixel square (x0, x1, y0, y1) of pixel (i, j).
 #[inline]
 fn square(i: usize, j: usize, w: usize, h: usize) -> (f64, f64, f64, f64) {
@@ -346,14 +321,8 @@ fn near2(cx: f64, cy: f64, hx: f64, hy: f64) -> f64 {
 
 /// The smooth-pixel rule (see `adaptive`) on one field over the grid row
 /// `rr` (the grid has rows rr − 2 ..= rr + 2, `gw` columns): the box average
-/// from centre values to O(h⁶) into `value`, the size of its h⁴ term into
-/// `err` (infinite where the stencil does not fit). One pass over slices,
-/// so it vectorises.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "x86_64+sse4.1",
-))]
+/// into `value`, the size of its h⁴ term into `err` (infinite where the
+/// stencil does not fit).
 fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
     let (value, err) = (&mut value[..gw], &mut err[..gw]);
     err.fill(f32::INFINITY);
@@ -361,25 +330,8 @@ fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f3
     if gw < 2 * HALO + 1 {
         return;
     }
-    let n = gw - 2 * HALO;
-    let row = |dr: usize, di: usize| &g[(rr + dr - HALO) * gw + di..(rr + dr - HALO) * gw + di + n];
-    let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
-    let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
-    let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
-    let (value, err) = (&mut value[HALO..HALO + n], &mut err[HALO..HALO + n]);
-    for k in 0..n {
-        let f = m[k];
-        let d2x = l1[k] - 2.0 * f + r1[k];
-        let d2y = u1[k] - 2.0 * f + d1[k];
-        let d4x = l2[k] - 4.0 * l1[k] + 6.0 * f - 4.0 * r1[k] + r2[k];
-        let d4y = u2[k] - 4.0 * u1[k] + 6.0 * f - 4.0 * d1[k] + d2[k];
-        let up = ul[k] - 2.0 * u1[k] + ur[k];
-        let down = dl[k] - 2.0 * d1[k] + dr[k];
-        let mixed = up - 2.0 * d2x + down;
-        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
-        value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
-        err[k] = h4.abs();
-    }
+    err[HALO..gw - HALO].fill(0.0);
+    smooth_rule_row(g, gw, rr, value, err);
 }
 
 /// Centre values of z = √(1 − x² − y²) for `count` pixels from column
@@ -869,60 +821,25 @@ fn integrate_hard(
     factor: impl Fn(&[f32], &[f32], &[f32], &mut [f32]),
 ) -> u64 {
     let (w, h) = (frame.width, frame.height);
-    let Scratch {
-        batch,
-        breaks,
-        owner,
-        weight,
-        acc,
-        ..
-    } = s;
+    let Scratch { nodes, acc, .. } = s;
     acc.clear();
     acc.resize(hard.len(), 0.0);
-    batch.clear();
-    owner.clear();
-    weight.clear();
-    // Room for a full batch and one more pixel's nodes, kept across frames.
-    batch.reserve(2 * FLUSH);
-    owner.reserve(2 * FLUSH);
-    weight.reserve(2 * FLUSH);
-    let mut samples = 0u64;
-    let mut flush =
-        |batch: &mut Batch, owner: &mut Vec<usize>, weight: &mut Vec<f64>, acc: &mut [f64]| {
-            let n = batch.len();
-            batch.r.resize(n, 0.0);
-            factor(
-                &batch.nx[..n],
-                &batch.ny[..n],
-                &batch.nz[..n],
-                &mut batch.r[..n],
-            );
-            for k in 0..n {
-                acc[owner[k]] += weight[k] * f64::from(batch.r[k]);
-            }
-            samples += n as u64;
-            batch.clear();
-            owner.clear();
-            weight.clear();
-        };
-    for (k, &(i, j, crossed)) in hard.iter().enumerate() {
-        let sq = square(i, j, w, h);
-        let emit = |x, y, z, wt| {
-            batch.push_normal(x, y, z);
-            owner.push(k);
-            weight.push(wt);
-        };
-        if crossed {
-            hard_pixel_nodes(frame, sq, breaks, emit);
-        } else {
-            uncrossed_pixel_nodes(frame, sq, emit);
+    let squares = hard
+        .iter()
+        .map(|&(i, j, crossed)| (square(i, j, w, h), crossed));
+    nodes.integrate(frame, squares, |batch, owner, weight| {
+        let n = batch.len();
+        batch.r.resize(n, 0.0);
+        factor(
+            &batch.nx[..n],
+            &batch.ny[..n],
+            &batch.nz[..n],
+            &mut batch.r[..n],
+        );
+        for k in 0..n {
+            acc[owner[k]] += weight[k] * f64::from(batch.r[k]);
         }
-        if batch.len() >= FLUSH {
-            flush(batch, owner, weight, acc);
-        }
-    }
-    flush(batch, owner, weight, acc);
-    samples
+    })
 }
 
 /// The specular pass of one light.
