@@ -52,11 +52,18 @@ use std::sync::{Mutex, PoisonError};
 /// Pixel centres beyond a pixel that the smooth-pixel rule reads.
 const HALO: usize = STENCIL_HALO;
 
+/// The largest image the term path takes: its buffers hold about
+/// 17 + 8·lights bytes per pixel (0.7 GB at 4096² with two lights), where
+/// the general path streams bands; larger renders (slides, up to 16384²)
+/// take that one.
+const MAX_PIXELS: usize = 4096 * 4096;
+
 /// Whether a prepared frame can be rendered from cached terms: the lab
 /// sphere (the caller checks) with directional lights only, no lobe kink
 /// and no highlight narrow enough to need locating.
 pub(crate) fn covers(frame: &Frame) -> bool {
-    frame.lights.len() <= 64
+    frame.width * frame.height <= MAX_PIXELS
+        && frame.lights.len() <= 64
         && frame.lights.iter().all(|l| {
             matches!(l.kind, FrameLightKind::Directional { .. }) && l.kink.is_none() && !l.narrow
         })
@@ -1394,6 +1401,11 @@ mod tests {
         s.material.shininess = 1e6;
         assert!(!takes(&s), "a lobe narrower than a few pixels");
         s.material.shininess = 50.0;
+        let mut big = Frame::empty();
+        big.prepare(&s, &RenderSettings::new(4096, 4096));
+        assert!(covers(&big), "4096²");
+        big.prepare(&s, &RenderSettings::new(4097, 4096));
+        assert!(!covers(&big), "an image over 4096² streams bands instead");
         s.lights.push(Light::Point {
             position: Vec3::new(2.0, 2.0, 3.0),
             color: Vec3::ONE,
