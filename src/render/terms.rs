@@ -341,17 +341,17 @@ fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f3
     smooth_rule_row(g, gw, rr, value, err);
 }
 
-/// Centre values of z = √(1 − x² − y²) for `count` pixels from column
-/// `i0` of row `j` (0 outside the disk), into `out`.
+/// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
+/// disk), into `out`.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn z_row(w: usize, h: usize, j: usize, i0: usize, out: &mut [f32]) {
+fn z_row(w: usize, h: usize, j: usize, out: &mut [f32]) {
     let y = y_edge(j as f64 + 0.5, h) as f32;
-    let x0 = x_edge(i0 as f64 + 0.5, w);
-    let dx = x_edge(1.0, w) - x_edge(0.0, w);
+    let x0 = x_edge(0.5, w);
+    let dx = pixel_size(w, h).0;
     for (k, z) in out.iter_mut().enumerate() {
         let x = (x0 + dx * k as f64) as f32;
         *z = (1.0 - x * x - y * y).max(0.0).sqrt();
@@ -366,23 +366,24 @@ struct Columns {
     xc: Vec<f32>,
     near2: Vec<f64>,
     far2: Vec<f64>,
-    far2_wide: Vec<f64>,
     /// x² of the stencil's farthest centres: two pixels out, the centre
     /// itself, one pixel out (paired with y² of the centre, two pixels out
     /// and one pixel out, see [`stencil_inside`]).
     stencil_x2: [Vec<f64>; 3],
-    /// The last two in f32.
+    /// `far2`, and the largest x² over the square widened by two pixels,
+    /// in f32.
     far2_f32: Vec<f32>,
     far2_wide_f32: Vec<f32>,
 }
 
 impl Columns {
     fn fill(&mut self, w: usize) {
-        let pw = x_edge(1.0, w) - x_edge(0.0, w);
+        let pw = pixel_size(w, 1).0;
         self.xc.clear();
         self.near2.clear();
         self.far2.clear();
-        self.far2_wide.clear();
+        self.far2_f32.clear();
+        self.far2_wide_f32.clear();
         for v in &mut self.stencil_x2 {
             v.clear();
         }
@@ -392,18 +393,15 @@ impl Columns {
             self.xc.push(cx as f32);
             self.near2.push(near * near);
             self.far2.push(far * far);
+            self.far2_f32.push((far * far) as f32);
+            self.far2_wide_f32
+                .push(((far + 2.0 * pw) * (far + 2.0 * pw)) as f32);
             // The stencil's centres reach two pixels along the axes and
-            // one along the diagonals; with their pixels' half sides.
-            self.far2_wide.push((far + 2.0 * pw) * (far + 2.0 * pw));
+            // one along the diagonals.
             self.stencil_x2[0].push((cx.abs() + 2.0 * pw).powi(2));
             self.stencil_x2[1].push(cx * cx);
             self.stencil_x2[2].push((cx.abs() + pw).powi(2));
         }
-        self.far2_f32.clear();
-        self.far2_f32.extend(self.far2.iter().map(|&v| v as f32));
-        self.far2_wide_f32.clear();
-        self.far2_wide_f32
-            .extend(self.far2_wide.iter().map(|&v| v as f32));
     }
 }
 
@@ -530,7 +528,7 @@ fn geometry_pass(
                 let jj = (j0 + rr) as isize - HALO as isize;
                 let row = &mut grid[rr * w..(rr + 1) * w];
                 if jj >= 0 && (jj as usize) < h {
-                    z_row(w, h, jj as usize, 0, row);
+                    z_row(w, h, jj as usize, row);
                 } else {
                     row.fill(0.0);
                 }
@@ -558,7 +556,7 @@ fn geometry_pass(
                 );
                 let (_, fy2, _) = row_extent(j, h);
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
-                let area = (x_edge(1.0, w) - x_edge(0.0, w)) * (y1 - y0);
+                let area = pixel_size(w, h).0 * (y1 - y0);
                 // F at the right corners of the last pixel done in closed
                 // form, shared with its right neighbour.
                 let mut right: Option<(usize, [f64; 4], [f64; 4])> = None;
