@@ -6,10 +6,12 @@
 #![forbid(unsafe_code)]
 
 pub mod app;
+pub mod bench;
 pub mod gui;
 pub mod lesson;
 pub mod log;
 pub mod quiz;
+pub mod reference;
 pub mod render;
 pub mod shade;
 pub mod tui;

@@ -13,15 +13,13 @@
 //! Every accuracy test prints, for each case, the largest absolute error, the
 //! pixel where it occurs and how many pixels are off by more than 1e-5.
 
-mod reference;
-
 use std::f64::consts::{PI, TAU};
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PropConfig, RngSeed, TestRunner};
-use reference::{Class, Quality, Reference, Rgb, Rule};
+use shadelab::reference::{self, Class, Quality, Reference, Rgb, Rule};
 use shadelab::render::{Film, PixelMode, RenderSettings, Scene, render};
 use shadelab::shade::{HalfVector, Light, Material, Model, blinn_phong, phong};
 

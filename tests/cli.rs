@@ -1034,3 +1034,56 @@ fn an_exam_copy_passes_check_and_holds_no_answers() {
         "keys emptied"
     );
 }
+
+/// `shadelab bench`: a quick run of one family writes JSON for scripts and
+/// the plot, reports its progress on stderr, and refuses bad flags before
+/// any work.
+#[test]
+fn bench_quick_json_and_plot() {
+    let dir = tempdir();
+    let r = run_in(
+        dir.path(),
+        &[
+            "bench",
+            "--quick",
+            "--family",
+            "cook-torrance",
+            "--json",
+            "--plot",
+            "pareto.png",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(r.stderr.contains("[ 1/1] cook-torrance"), "{}", r.stderr);
+    assert!(r.stderr.contains("adaptive"), "{}", r.stderr);
+    let json: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
+    let cases = json["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 1);
+    assert_eq!(cases[0]["family"], "cook-torrance");
+    let names: Vec<_> = cases[0]["outcomes"]
+        .as_array()
+        .expect("outcomes")
+        .iter()
+        .map(|o| o["competitor"].as_str().expect("a name").to_string())
+        .collect();
+    assert_eq!(
+        names,
+        ["centre", "grid-4x4", "grid-16x16", "naive-centre", "naive-4x4", "adaptive"]
+    );
+    let plot = image::open(dir.path().join("pareto.png")).expect("a PNG");
+    assert!(plot.width() >= 800 && plot.height() >= 600);
+
+    let r = run_in(dir.path(), &["bench", "--family", "sphere"]);
+    assert_eq!(r.code, Some(2));
+    assert!(
+        r.stderr.contains("--family") && r.stderr.contains("lab-sphere"),
+        "{}",
+        r.stderr
+    );
+    let r = run_in(dir.path(), &["bench", "--quick", "--plot", "p.jpg"]);
+    assert_eq!(r.code, Some(2));
+    assert!(r.stderr.contains("--plot: expected a .png"), "{}", r.stderr);
+    let r = run_in(dir.path(), &["bench", "--quick", "--plot", "no/such/p.png"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("--plot: cannot write"), "{}", r.stderr);
+}

@@ -56,12 +56,10 @@
 //!   plain sphere, and scaling every light and the background by 2ᵏ scales
 //!   a toolbox image by 2ᵏ to within 2 ulp.
 
-mod reference;
-
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PropConfig, RngSeed, TestRunner};
-use reference::{Quality, Reference, Rgb};
+use shadelab::reference::{self, Quality, Reference, Rgb};
 use shadelab::render::camera::Camera;
 use shadelab::render::{
     BumpSpec, Film, NormalTransform, Object, PLANE_MATERIAL, PLANE_Y, PixelMode, RenderSettings,

@@ -4,6 +4,7 @@
 //! Every failure is one line on stderr, `error: --flag: what was expected`,
 //! with exit code 2 for bad usage or values and 1 for I/O failures.
 
+mod bench;
 mod course;
 mod parse;
 mod report;
@@ -139,6 +140,16 @@ pub enum Command {
     /// Write a student copy of a course without its answers, and the answer
     /// key apart.
     Exam(report::ExamArgs),
+
+    /// Time every scene family against its error: each competitor (centre
+    /// mode, uniform 4×4 and 16×16, the naive loop, the adaptive default)
+    /// against an f64 reference, with the Pareto front. Takes minutes;
+    /// --quick takes seconds.
+    #[command(after_help = "Examples:
+  shadelab bench --quick
+  shadelab bench --plot pareto.png
+  shadelab bench --family lab-sphere --json > sphere.json")]
+    Bench(bench::BenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -1168,6 +1179,13 @@ pub fn main() -> ExitCode {
             }
         }
         Some(Command::Lessons(args)) => match course::lessons(&args) {
+            Ok(text) => {
+                say(&text);
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e.message(), e.exit_code()),
+        },
+        Some(Command::Bench(args)) => match bench::bench(&args) {
             Ok(text) => {
                 say(&text);
                 ExitCode::SUCCESS

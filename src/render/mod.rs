@@ -33,7 +33,10 @@ pub use renderer::{RenderStats, Renderer};
 pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
 pub use terms::TermPasses;
-pub use toolbox::{PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Surface, assets_dir, check_assets};
+pub use toolbox::{
+    MAX_GRID, PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Surface, assets_dir, check_assets,
+    supersample,
+};
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]
 /// for tests and the command line.

@@ -656,8 +656,38 @@ const MESH_SUB: usize = 4;
 /// and shaded: Gouraud from the vertex colours, flat and Phong per sample.
 fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> RenderStats {
     let (w, h) = (settings.width, settings.height);
-    let Some(mesh) = &tb.maps.mesh else {
+    let sub = match settings.pixel {
+        PixelMode::Centre => 1,
+        PixelMode::Aa => MESH_SUB,
+    };
+    let background = tb.scene.background.to_array();
+    if mesh_grid(tb, w, h, sub, film.pixels_mut(), |sum| {
+        (sum / (sub * sub) as f32).to_array()
+    })
+    .is_err()
+    {
+        film.pixels_mut().fill(background);
         return RenderStats::default();
+    }
+    RenderStats {
+        samples: (w * h * sub * sub) as u64,
+        hard_pixels: 0,
+    }
+}
+
+/// Rasterises the mesh at `sub`×`sub` samples per pixel, shades every
+/// sample and writes `put(Σ samples)` to each of the w×h pixels of `out`
+/// (rows in parallel).
+fn mesh_grid<P: Send>(
+    tb: &Toolbox<'_>,
+    w: usize,
+    h: usize,
+    sub: usize,
+    out: &mut [P],
+    put: impl Fn(Vec3) -> P + Sync,
+) -> Result<(), String> {
+    let Some(mesh) = &tb.maps.mesh else {
+        return Err("the scene has no mesh loaded".to_string());
     };
     let spec = tb.scene.object.mesh.as_ref();
     let shading = spec.map_or(Shading::Phong, |m| m.shading);
@@ -673,10 +703,6 @@ fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> 
     } else {
         Vec::new()
     };
-    let sub = match settings.pixel {
-        PixelMode::Centre => 1,
-        PixelMode::Aa => MESH_SUB,
-    };
     let mut gbuffer = GBuffer::new();
     let opts = RasterOptions {
         shading,
@@ -684,12 +710,9 @@ fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> 
         vertex_colors: (shading == Shading::Gouraud).then_some(colors.as_slice()),
         cull_back_faces: true,
     };
-    if rasterize(mesh, &f, w, h, sub, &opts, &mut gbuffer).is_err() {
-        film.pixels_mut().fill(tb.scene.background.to_array());
-        return RenderStats::default();
-    }
+    rasterize(mesh, &f, w, h, sub, &opts, &mut gbuffer).map_err(|e| e.to_string())?;
     let gb = &gbuffer;
-    film.pixels_mut()
+    out[..w * h]
         .par_chunks_mut(w.max(1))
         .enumerate()
         .for_each(|(j, row)| {
@@ -722,13 +745,74 @@ fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> 
                         };
                     }
                 }
-                *px = (sum / (sub * sub) as f32).to_array();
+                *px = put(sum);
             }
         });
-    RenderStats {
-        samples: (w * h * sub * sub) as u64,
-        hard_pixels: 0,
+    Ok(())
+}
+
+/// The largest `n` of [`supersample`]: 4096 samples a pixel.
+pub const MAX_GRID: usize = 64;
+
+/// Uniform n×n supersampling of any scene: each pixel the plain mean of n²
+/// samples at (i + (a + ½)/n, j + (b + ½)/n), a = 0..n, b = 0..n, each shaded
+/// as the toolbox shades a sample (the lab sphere too, through its rays;
+/// meshes through the rasteriser at n×n samples a pixel). Sums are kept in
+/// f64, so a large n loses no bits; `put` turns a pixel's mean into what
+/// `out` holds. The bench's uniform competitors and, at large n, its
+/// reference where no exact one exists.
+///
+/// # Errors
+/// A scene whose maps do not load, `n` outside 1 ..= [`MAX_GRID`], or a
+/// mesh G-buffer over the rasteriser's sample limit.
+pub fn supersample<P: Send>(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    n: usize,
+    out: &mut [P],
+    put: impl Fn([f64; 3]) -> P + Sync,
+) -> Result<(), String> {
+    if !(1..=MAX_GRID).contains(&n) {
+        return Err(format!(
+            "grid must be 1 to {MAX_GRID} samples a side, got {n}"
+        ));
     }
+    if out.len() < width * height {
+        return Err(format!(
+            "output holds {} pixels, {width}×{height} needed",
+            out.len()
+        ));
+    }
+    let maps = Maps::load(scene)?;
+    let tb = Toolbox::new(scene, &maps);
+    let inv = 1.0 / (n * n) as f64;
+    if maps.mesh.is_some() {
+        // A mesh pixel's n² samples sum in f32 (at most 4096 terms of one
+        // image's radiance: a relative rounding below 1e-4 of the maximum)
+        // before the mean is taken in f64.
+        return mesh_grid(&tb, width, height, n, out, |sum| {
+            put((sum.as_dvec3() * inv).to_array())
+        });
+    }
+    let f = *tb.frame();
+    out[..width * height]
+        .par_chunks_mut(width.max(1))
+        .enumerate()
+        .for_each(|(j, row)| {
+            for (i, px) in row.iter_mut().enumerate() {
+                let mut sum = DVec3::ZERO;
+                for b in 0..n {
+                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / n as f64, height);
+                    for a in 0..n {
+                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / n as f64, width);
+                        sum += tb.radiance_at(x, y).as_dvec3();
+                    }
+                }
+                *px = put((sum * inv).to_array());
+            }
+        });
+    Ok(())
 }
 
 impl Toolbox<'_> {

@@ -14,6 +14,7 @@ mod cube;
 mod gonio;
 mod insolation;
 mod lobes;
+mod pareto;
 mod ptm_error;
 mod text;
 mod vectors;
@@ -22,6 +23,7 @@ pub use cube::{CubeParams, cube};
 pub use gonio::{GonioParams, gonio};
 pub use insolation::{InsolationParams, insolation};
 pub use lobes::{DEFAULT_EXPONENTS, LobesParams, lobes};
+pub use pareto::{ERROR_FLOOR, ParetoPanel, ParetoParams, ParetoPoint, pareto};
 pub use ptm_error::{PtmErrorParams, error_ramp, ptm_error};
 pub use vectors::{VectorsParams, vectors};
 

@@ -145,10 +145,10 @@
 
 #![allow(dead_code)]
 
+use crate::render::Scene;
+use crate::shade::{Light, Model};
 use glam::DVec3;
 use rayon::prelude::*;
-use shadelab::render::Scene;
-use shadelab::shade::{Light, Model};
 
 /// Linear RGB in f64.
 pub type Rgb = [f64; 3];
@@ -1770,100 +1770,105 @@ impl Reference {
     }
 }
 
-/// The reference's own geometry for point lights: every point of the kink
-/// loops is a unit normal where R·V = 0; the horizontal tangents found are
-/// the extremes of y of a dense sampling of each loop; every sign change of
-/// R·V along a vertical line through the lit region is a reported crossing;
-/// and the quartic's roots are roots.
-#[test]
-fn reference_point_light_kink_curves_are_exact() {
-    let positions = [
-        DVec3::new(2.0, 2.0, 3.0),
-        DVec3::new(0.0, 0.0, 1.5),
-        DVec3::new(3.0, 0.0, 0.2),
-        DVec3::new(-0.4, 1.1, 0.6),
-        DVec3::new(0.3, 0.2, 0.9).normalize() * 1.002,
-    ];
-    for a in positions {
-        let lt = RefLight {
-            a,
-            b: 1.0,
-            point: true,
-            dark: false,
-            diffuse: [0.0; 3],
-            specular: [1.0; 3],
-            spec_on: true,
-            h: None,
-            peak: None,
-            stretch: 1.0,
-            c2: 0.0,
-            kink: None,
-            kink_ys: Vec::new(),
-        };
-        let loops = KinkLoop::of_point_light(a);
-        assert!(!loops.is_empty(), "{a}: no kink found");
-        let curve = KinkCurve::Point(loops.clone());
-        for (k, lp) in loops.iter().enumerate() {
-            let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
-            for m in 0..20_000 {
-                let p = lp.point(std::f64::consts::TAU * m as f64 / 20_000.0);
-                // R·V itself, from L = normalize(a − N).
-                let l = (a - p).normalize();
-                let rv = (2.0 * p.dot(l) * p - l).z;
-                assert!(
-                    (p.length() - 1.0).abs() < 1e-12 && rv.abs() < 1e-9,
-                    "{a} loop {k}: {p} has |N| = {}, R·V = {rv:e}",
-                    p.length()
-                );
-                ys = (ys.0.min(p.y), ys.1.max(p.y));
-            }
-            // The sampled extremes are within (Δt)²|y''|/8 ~ 1e-8 of the true
-            // ones, which lie beyond them.
-            let found = curve.y_extremes();
-            for (y, sign) in [(ys.0, -1.0), (ys.1, 1.0)] {
-                assert!(
-                    found
-                        .iter()
-                        .any(|f| sign * (f - y) > -1e-13 && (f - y).abs() < 1e-7),
-                    "{a} loop {k}: extreme y {y} not among {found:?}"
-                );
-            }
-        }
-        // Sign changes of R·V along x = xe, on the lit visible part.
-        for xe in [-0.55, -0.1, 0.2, 0.45, 0.8] {
-            let mut got = Vec::new();
-            curve.crossings(xe, &mut got);
-            let s = (1.0f64 - xe * xe).sqrt();
-            let m = 20_000;
-            let nrm = |y: f64| DVec3::new(xe, y, (1.0 - xe * xe - y * y).max(0.0).sqrt());
-            let mut prev: Option<(f64, f64)> = None;
-            for k in 0..=m {
-                let y = -s + 2.0 * s * k as f64 / m as f64;
-                let n = nrm(y);
-                let cur = (n.dot(a) > 1.0).then(|| lt.kink_value(n));
-                if let (Some((py, pv)), Some(cv)) = (prev, cur)
-                    && (pv < 0.0) != (cv < 0.0)
-                {
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reference's own geometry for point lights: every point of the kink
+    /// loops is a unit normal where R·V = 0; the horizontal tangents found are
+    /// the extremes of y of a dense sampling of each loop; every sign change of
+    /// R·V along a vertical line through the lit region is a reported crossing;
+    /// and the quartic's roots are roots.
+    #[test]
+    fn reference_point_light_kink_curves_are_exact() {
+        let positions = [
+            DVec3::new(2.0, 2.0, 3.0),
+            DVec3::new(0.0, 0.0, 1.5),
+            DVec3::new(3.0, 0.0, 0.2),
+            DVec3::new(-0.4, 1.1, 0.6),
+            DVec3::new(0.3, 0.2, 0.9).normalize() * 1.002,
+        ];
+        for a in positions {
+            let lt = RefLight {
+                a,
+                b: 1.0,
+                point: true,
+                dark: false,
+                diffuse: [0.0; 3],
+                specular: [1.0; 3],
+                spec_on: true,
+                h: None,
+                peak: None,
+                stretch: 1.0,
+                c2: 0.0,
+                kink: None,
+                kink_ys: Vec::new(),
+            };
+            let loops = KinkLoop::of_point_light(a);
+            assert!(!loops.is_empty(), "{a}: no kink found");
+            let curve = KinkCurve::Point(loops.clone());
+            for (k, lp) in loops.iter().enumerate() {
+                let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
+                for m in 0..20_000 {
+                    let p = lp.point(std::f64::consts::TAU * m as f64 / 20_000.0);
+                    // R·V itself, from L = normalize(a − N).
+                    let l = (a - p).normalize();
+                    let rv = (2.0 * p.dot(l) * p - l).z;
                     assert!(
-                        got.iter().any(|&g| g >= py - 1e-9 && g <= y + 1e-9),
-                        "{a}: x = {xe}: R·V changes sign in [{py}, {y}], crossings {got:?}"
+                        (p.length() - 1.0).abs() < 1e-12 && rv.abs() < 1e-9,
+                        "{a} loop {k}: {p} has |N| = {}, R·V = {rv:e}",
+                        p.length()
+                    );
+                    ys = (ys.0.min(p.y), ys.1.max(p.y));
+                }
+                // The sampled extremes are within (Δt)²|y''|/8 ~ 1e-8 of the true
+                // ones, which lie beyond them.
+                let found = curve.y_extremes();
+                for (y, sign) in [(ys.0, -1.0), (ys.1, 1.0)] {
+                    assert!(
+                        found
+                            .iter()
+                            .any(|f| sign * (f - y) > -1e-13 && (f - y).abs() < 1e-7),
+                        "{a} loop {k}: extreme y {y} not among {found:?}"
                     );
                 }
-                prev = cur.map(|c| (y, c));
+            }
+            // Sign changes of R·V along x = xe, on the lit visible part.
+            for xe in [-0.55, -0.1, 0.2, 0.45, 0.8] {
+                let mut got = Vec::new();
+                curve.crossings(xe, &mut got);
+                let s = (1.0f64 - xe * xe).sqrt();
+                let m = 20_000;
+                let nrm = |y: f64| DVec3::new(xe, y, (1.0 - xe * xe - y * y).max(0.0).sqrt());
+                let mut prev: Option<(f64, f64)> = None;
+                for k in 0..=m {
+                    let y = -s + 2.0 * s * k as f64 / m as f64;
+                    let n = nrm(y);
+                    let cur = (n.dot(a) > 1.0).then(|| lt.kink_value(n));
+                    if let (Some((py, pv)), Some(cv)) = (prev, cur)
+                        && (pv < 0.0) != (cv < 0.0)
+                    {
+                        assert!(
+                            got.iter().any(|&g| g >= py - 1e-9 && g <= y + 1e-9),
+                            "{a}: x = {xe}: R·V changes sign in [{py}, {y}], crossings {got:?}"
+                        );
+                    }
+                    prev = cur.map(|c| (y, c));
+                }
             }
         }
-    }
-    // The isolating root finder on polynomials with known roots.
-    // 4(z − 0.1)(z − 0.3)(z + 0.7)(z − 0.9) and (z − 1)(z − 2)(z − 3).
-    let quartic = [-0.0756, 0.984, -2.08, -2.4, 4.0];
-    let r4 = poly_roots(&quartic, -1.0, 1.0);
-    assert_eq!(r4.len(), 4, "{r4:?}");
-    for (r, w) in r4.iter().zip([-0.7, 0.1, 0.3, 0.9]) {
-        assert!((r - w).abs() < 1e-14, "{r4:?}");
-    }
-    let q = poly_roots(&[-6.0, 11.0, -6.0, 1.0], 0.0, 4.0);
-    assert_eq!(q.len(), 3, "{q:?}");
-    for (r, w) in q.iter().zip([1.0, 2.0, 3.0]) {
-        assert!((r - w).abs() < 1e-14, "{q:?}");
+        // The isolating root finder on polynomials with known roots.
+        // 4(z − 0.1)(z − 0.3)(z + 0.7)(z − 0.9) and (z − 1)(z − 2)(z − 3).
+        let quartic = [-0.0756, 0.984, -2.08, -2.4, 4.0];
+        let r4 = poly_roots(&quartic, -1.0, 1.0);
+        assert_eq!(r4.len(), 4, "{r4:?}");
+        for (r, w) in r4.iter().zip([-0.7, 0.1, 0.3, 0.9]) {
+            assert!((r - w).abs() < 1e-14, "{r4:?}");
+        }
+        let q = poly_roots(&[-6.0, 11.0, -6.0, 1.0], 0.0, 4.0);
+        assert_eq!(q.len(), 3, "{q:?}");
+        for (r, w) in q.iter().zip([1.0, 2.0, 3.0]) {
+            assert!((r - w).abs() < 1e-14, "{q:?}");
+        }
     }
 }

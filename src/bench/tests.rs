@@ -1,0 +1,192 @@
+use super::*;
+use crate::render::{MAX_GRID, render};
+
+#[test]
+fn pareto_front_keeps_the_undominated() {
+    // (time, error): a is fastest, d most accurate, b is dominated by a
+    // (slower and worse), c and e tie and both stay.
+    let pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.1), (10.0, 1e-6), (3.0, 0.1)];
+    assert_eq!(pareto_front(&pts), vec![true, false, true, true, true]);
+    assert_eq!(pareto_front(&[]), Vec::<bool>::new());
+}
+
+#[test]
+fn errors_are_max_and_rms_over_channels() {
+    let film = [[1.0f32, 0.0, 0.0], [0.0, 0.0, 0.0]];
+    let want = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]];
+    let (max, rms) = errors(&film, &want);
+    assert_eq!(max, 1.0);
+    assert!((rms - (1.25f64 / 6.0).sqrt()).abs() < 1e-15);
+    let (max, _) = errors(&[[f32::NAN, 0.0, 0.0]], &[[0.0; 3]]);
+    assert_eq!(
+        max,
+        f64::INFINITY,
+        "a NaN pixel must count as the worst error"
+    );
+}
+
+/// Uniform supersampling converges to the exact pixel integral: on the lab
+/// sphere the 4×4, 16×16 and 64×64 grids' worst pixels (at the silhouette,
+/// a jump of at most 1 here) fall with the grid, each within 1/n of the
+/// exact reference.
+#[test]
+fn supersampling_converges_to_the_exact_reference() {
+    let scene = target_scene(Model::BlinnPhong, 100.0);
+    let (w, h) = (40, 40);
+    let exact: Vec<[f64; 3]> = Reference::new(&scene)
+        .aa_image(w, h, Quality::STANDARD)
+        .px
+        .iter()
+        .map(|p| p.value)
+        .collect();
+    let mut last = f64::INFINITY;
+    for n in [4, 16, MAX_GRID] {
+        let mut out = vec![[0.0; 3]; w * h];
+        supersample(&scene, w, h, n, &mut out, |v| v).expect("renders");
+        let mut max = 0.0f64;
+        for (a, b) in out.iter().zip(&exact) {
+            for c in 0..3 {
+                max = max.max((a[c] - b[c]).abs());
+            }
+        }
+        assert!(max < 1.0 / n as f64, "{n}×{n}: {max}");
+        assert!(max < last, "{n}×{n}: {max} not below {last}");
+        last = max;
+    }
+    let mut out = vec![[0.0; 3]; 4];
+    assert!(supersample(&scene, 2, 2, 0, &mut out, |v| v).is_err());
+    assert!(supersample(&scene, 2, 2, MAX_GRID + 1, &mut out, |v| v).is_err());
+    assert!(supersample(&scene, 3, 2, 1, &mut out, |v| v).is_err());
+}
+
+/// A mesh's 4×4 grid is the renderer's aa mesh image (the same rasteriser
+/// at the same samples), to the rounding of the mean.
+#[test]
+fn mesh_grid_is_the_mesh_renderer() {
+    let scene = mesh_scene("ico:2", Shading::Phong);
+    let (w, h) = (48, 40);
+    let film = render(&scene, &RenderSettings::new(w, h));
+    let mut out = vec![[0.0f32; 3]; w * h];
+    supersample(&scene, w, h, 4, &mut out, |v| v.map(|c| c as f32)).expect("renders");
+    let (max, _) = errors(
+        film.pixels(),
+        &out.iter().map(|p| p.map(f64::from)).collect::<Vec<_>>(),
+    );
+    assert!(max < 1e-6, "{max}");
+}
+
+#[test]
+fn cases_cover_every_family_and_filter() {
+    for quick in [true, false] {
+        let all = cases(&Plan {
+            quick,
+            families: Vec::new(),
+        });
+        for f in Family::ALL {
+            assert!(all.iter().any(|c| c.family == f), "{f} missing");
+        }
+        for c in &all {
+            c.scene.validate().unwrap_or_else(|e| panic!("{c:?}: {e}"));
+            crate::render::check_assets(&c.scene).unwrap_or_else(|e| panic!("{}: {e}", c.label));
+            assert_eq!(
+                c.reference == ReferenceKind::Exact,
+                c.scene.is_lab_sphere(),
+                "{}: the exact reference exactly for the lab sphere",
+                c.label
+            );
+        }
+    }
+    let only = cases(&Plan {
+        quick: true,
+        families: vec![Family::SpotPlane, Family::CookTorrance],
+    });
+    assert!(!only.is_empty());
+    assert!(
+        only.iter()
+            .all(|c| matches!(c.family, Family::SpotPlane | Family::CookTorrance))
+    );
+    assert_eq!("mesh-phong".parse::<Family>(), Ok(Family::MeshPhong));
+    let err = "sphere".parse::<Family>().unwrap_err();
+    assert!(
+        err.contains("lab-sphere") && err.contains("'sphere'"),
+        "{err}"
+    );
+}
+
+/// A quick run of two families: every competitor measured, the adaptive
+/// default within the Foundation's bound of the exact lab sphere and
+/// better than centre mode, the fronts consistent with the numbers, and the
+/// JSON spelled as documented.
+#[test]
+fn quick_run_measures_every_competitor() {
+    let plan = Plan {
+        quick: true,
+        families: vec![Family::LabSphere, Family::SpotPlane],
+    };
+    let mut cases_seen = 0;
+    let mut outcomes_seen = 0;
+    let report = run(&plan, Some("test cpu".to_string()), &mut |p| match p {
+        Progress::Case { .. } => cases_seen += 1,
+        Progress::Competitor { .. } => outcomes_seen += 1,
+        Progress::Reference { .. } => {}
+    })
+    .expect("runs");
+    assert_eq!(cases_seen, report.cases.len());
+    assert_eq!(outcomes_seen, report.cases.len() * Competitor::ALL.len());
+    assert_eq!(report.families.len(), 2);
+    for r in &report.cases {
+        let get = |c| {
+            r.outcomes
+                .iter()
+                .find(|o| o.competitor == c)
+                .expect("every competitor")
+        };
+        for o in &r.outcomes {
+            assert!(o.timing.frames >= 2 && o.timing.min_ms <= o.timing.median_ms);
+            assert!(o.timing.median_ms <= o.timing.max_ms);
+            assert!(o.max_error.is_finite() && o.rms_error <= o.max_error);
+        }
+        let adaptive = get(Competitor::Adaptive);
+        assert!(
+            adaptive.max_error < get(Competitor::Centre).max_error,
+            "{}",
+            r.case.label
+        );
+        if r.case.reference == ReferenceKind::Exact {
+            assert!(
+                adaptive.max_error <= 1.0 / 255.0,
+                "{}: {}",
+                r.case.label,
+                adaptive.max_error
+            );
+            assert!(adaptive.max_error < get(Competitor::Grid16).max_error);
+        }
+        // The grids estimate the same integral better as they grow.
+        assert!(get(Competitor::Grid16).rms_error < get(Competitor::Grid4).rms_error);
+        let points: Vec<_> = r
+            .outcomes
+            .iter()
+            .map(|o| (o.timing.median_ms, o.max_error))
+            .collect();
+        let front = pareto_front(&points);
+        assert_eq!(
+            front,
+            r.outcomes.iter().map(|o| o.pareto).collect::<Vec<_>>()
+        );
+        assert!(front.iter().any(|&f| f));
+    }
+    let json = serde_json::to_value(&report).expect("serialises");
+    assert_eq!(json["conditions"]["cpu"], "test cpu");
+    assert_eq!(json["cases"][0]["family"], "lab-sphere");
+    assert_eq!(json["cases"][0]["reference"], "exact");
+    assert_eq!(json["cases"][0]["outcomes"][1]["competitor"], "grid-4x4");
+    assert!(json["cases"][0]["outcomes"][0]["timing"]["median_ms"].is_f64());
+    assert!(json["families"][1]["outcomes"][5]["pareto"].is_boolean());
+    let table = report.table();
+    assert!(
+        table.contains("lab-sphere") && table.contains("naive-4x4"),
+        "{table}"
+    );
+    let p = plot(&report, 900, 600).expect("plots");
+    assert_eq!((p.width(), p.height()), (900, 600));
+}
