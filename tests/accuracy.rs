@@ -1,5 +1,5 @@
 //! Accuracy of the renderer against an independent f64 reference
-//! (tests/reference), at 256², in both pixel modes, with directional lights,
+//! (src/reference.rs), at 256², in both pixel modes, with directional lights,
 //! point lights (general, close, grazing, behind) and both together; the
 //! reference's own
 //! error bound, proved by self-tests; and property tests of the output and

@@ -1068,7 +1068,14 @@ fn bench_quick_json_and_plot() {
         .collect();
     assert_eq!(
         names,
-        ["centre", "grid-4x4", "grid-16x16", "naive-centre", "naive-4x4", "adaptive"]
+        [
+            "centre",
+            "grid-4x4",
+            "grid-16x16",
+            "naive-centre",
+            "naive-4x4",
+            "adaptive"
+        ]
     );
     let plot = image::open(dir.path().join("pareto.png")).expect("a PNG");
     assert!(plot.width() >= 800 && plot.height() >= 600);

@@ -31,7 +31,7 @@
 //!   finite, ≥ 0 and ≤ M·(1 + 1e-5) (the slack: f32 rounding of the sum and
 //!   of the light's distance).
 //! - The lab sphere in centre mode against the f64 closed form of
-//!   tests/reference, per pixel and channel (see [`centre_bound`]):
+//!   src/reference.rs, per pixel and channel (see [`centre_bound`]):
 //!   |f32 − f64| ≤ 4e-7·M + Σ_lights (D·δ_L + S·Δlobe) + 1e-7 + τ, where D
 //!   and S are the light's diffuse and specular colour (I·kd·diffuse,
 //!   I·ks·specular), δ_L bounds the f32 error of N·L, Δlobe the change of the

@@ -1024,9 +1024,8 @@ pub fn plot(
     );
     pareto(
         &ParetoParams {
-            title: "Run time against error, per scene family",
+            title: "Run time (ms per frame) against the largest pixel error, per scene family",
             subtitle: &subtitle,
-            error_label: "max error",
             series: &names,
             panels: &panels,
         },

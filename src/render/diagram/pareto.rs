@@ -34,8 +34,6 @@ pub struct ParetoParams<'a> {
     pub title: &'a str,
     /// A smaller line under the title (taken literally): the conditions.
     pub subtitle: &'a str,
-    /// The axis name of the error (taken literally), e.g. "max error".
-    pub error_label: &'a str,
     /// The competitors' names, in colour order (at most 8).
     pub series: &'a [&'a str],
     /// 1 to 12 panels, laid out in rows of up to three.
@@ -62,7 +60,6 @@ pub fn pareto(
     let ParetoParams {
         title,
         subtitle,
-        error_label,
         series,
         panels,
     } = *params;
@@ -154,7 +151,7 @@ pub fn pareto(
         let (col, row) = (i % cols, i / cols);
         let x0 = col as f32 * cell_w;
         let y0 = top0 + row as f32 * cell_h;
-        draw_panel(&mut c, panel, error_label, (x0, y0, cell_w, cell_h));
+        draw_panel(&mut c, panel, (x0, y0, cell_w, cell_h));
     }
     Ok(c.finish())
 }
@@ -170,12 +167,7 @@ fn decades(values: impl Iterator<Item = f64>) -> (i32, i32) {
     if hi > lo { (lo, hi) } else { (lo, lo + 1) }
 }
 
-fn draw_panel(
-    c: &mut Canvas,
-    panel: &ParetoPanel<'_>,
-    error_label: &str,
-    cell: (f32, f32, f32, f32),
-) {
+fn draw_panel(c: &mut Canvas, panel: &ParetoPanel<'_>, cell: (f32, f32, f32, f32)) {
     let u = c.u;
     let (x0, y0, w, h) = cell;
     let (tx0, tx1) = decades(panel.points.iter().map(|p| p.time_ms));
@@ -239,13 +231,6 @@ fn draw_panel(
         (right, bottom + 18.0 * u),
         (HAlign::Right, VAlign::Top),
     );
-    c.plain(
-        &format!("{error_label} vs ms"),
-        SMALL,
-        MUTED.c(),
-        (right, y0 + 5.0 * u),
-        (HAlign::Right, VAlign::Top),
-    );
     // The front, joined in order of time, under the dots.
     let mut front: Vec<&ParetoPoint> = panel.points.iter().filter(|p| p.front).collect();
     front.sort_by(|a, b| a.time_ms.total_cmp(&b.time_ms));
@@ -296,7 +281,6 @@ mod tests {
         let params = ParetoParams {
             title: "t",
             subtitle: "s",
-            error_label: "max error",
             series: &["centre", "adaptive"],
             panels: &panels,
         };
