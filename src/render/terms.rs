@@ -148,6 +148,39 @@ struct Scratch {
     val: Vec<f32>,
     err: Vec<f32>,
     flag: Vec<u8>,
+    /// The closed-form corner values of a band's current row, at its top
+    /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
+    corners: [CornerRow; 2],
+}
+
+/// [`corner_moments`] along one row edge of the image, per column edge,
+/// computed at most once: a pixel shares its corners with the pixel to its
+/// right and the one below, and in the ring near the rim nearly every
+/// pixel takes the closed form. `tag[k]` is the edge's row index + 1 for a
+/// value that is there (0: none), so a stale entry is never read.
+#[derive(Debug, Default)]
+struct CornerRow {
+    tag: Vec<usize>,
+    value: Vec<[f64; 4]>,
+}
+
+impl CornerRow {
+    /// Forgets every value and sizes for `w` pixels (w + 1 column edges).
+    fn reset(&mut self, w: usize) {
+        self.tag.clear();
+        self.tag.resize(w + 1, 0);
+        self.value.resize(w + 1, [0.0; 4]);
+    }
+
+    /// The corner at column edge `k`, x = `x`, on row edge `edge` at `y`.
+    #[inline]
+    fn get(&mut self, k: usize, edge: usize, x: f64, y: f64) -> [f64; 4] {
+        if self.tag[k] != edge + 1 {
+            self.tag[k] = edge + 1;
+            self.value[k] = corner_moments(x, y);
+        }
+        self.value[k]
+    }
 }
 
 impl Terms {
@@ -513,10 +546,14 @@ fn geometry_pass(
                 cols,
                 val,
                 err,
+                corners,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
                 cols.fill(w);
+            }
+            for c in corners.iter_mut() {
+                c.reset(w);
             }
             let j0 = band * BAND;
             let j1 = (j0 + BAND).min(h);
@@ -557,9 +594,11 @@ fn geometry_pass(
                 let (_, fy2, _) = row_extent(j, h);
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
                 let area = pixel_size(w, h).0 * (y1 - y0);
-                // F at the right corners of the last pixel done in closed
-                // form, shared with its right neighbour.
-                let mut right: Option<(usize, [f64; 4], [f64; 4])> = None;
+                // This row's bottom edge is the next row's top edge.
+                if j > j0 {
+                    corners.swap(0, 1);
+                }
+                let [top, bottom] = corners;
                 for i in 0..w {
                     let p = span.start + i;
                     if deep[p] != NEEDS_NODES {
@@ -578,12 +617,9 @@ fn geometry_pass(
                         // In closed form from the four corners: the covered
                         // area and ∫x, ∫y, ∫z over it.
                         let (x0, x1) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
-                        let (v00, v01) = match right {
-                            Some((k, b, t)) if k + 1 == i => (b, t),
-                            _ => (corner_moments(x0, y0), corner_moments(x0, y1)),
-                        };
-                        let (v10, v11) = (corner_moments(x1, y0), corner_moments(x1, y1));
-                        right = Some((i, v10, v11));
+                        let (v00, v01) = (bottom.get(i, j + 1, x0, y0), top.get(i, j, x0, y1));
+                        let (v10, v11) =
+                            (bottom.get(i + 1, j + 1, x1, y0), top.get(i + 1, j, x1, y1));
                         samples += 4;
                         let m: [f64; 4] =
                             std::array::from_fn(|k| ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area);
