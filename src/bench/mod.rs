@@ -585,9 +585,12 @@ fn settings_of(c: Competitor, case: &Case) -> String {
         Competitor::Naive4 => "grid-4x4, one thread".to_string(),
         Competitor::Adaptive if lab => {
             format!(
-                "--pixel aa --tolerance {}",
+                "--pixel aa --tolerance {:e}",
                 crate::render::DEFAULT_TOLERANCE
             )
+        }
+        Competitor::Adaptive if case.scene.object.mesh.is_some() => {
+            "--pixel aa (the G-buffer's 4×4)".to_string()
         }
         Competitor::Adaptive => "--pixel aa (2×2, 8×8 where needed)".to_string(),
     }
@@ -886,7 +889,7 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "\n{:<14} {:<38} {:>9} {:<10} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9}  front",
+            "\n{:<14} {:<38} {:>9} {:<10} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9}  front  settings",
             "family",
             "case",
             "size",
@@ -906,7 +909,7 @@ impl Report {
             for o in &r.outcomes {
                 let _ = writeln!(
                     s,
-                    "{:<14} {:<38} {:>9} {:<10} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9}  {}",
+                    "{:<14} {:<38} {:>9} {:<10} {:<13} {:>10} {:>10} {:>10} {:>9} {:>9}  {:<5}  {}",
                     r.case.family.name(),
                     r.case.label,
                     format!("{}×{}", r.case.width, r.case.height),
@@ -917,7 +920,8 @@ impl Report {
                     ms(o.timing.max_ms),
                     sci(o.max_error),
                     sci(o.rms_error),
-                    if o.pareto { "*" } else { "" }
+                    if o.pareto { "*" } else { "" },
+                    o.settings
                 );
             }
         }
