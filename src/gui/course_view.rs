@@ -110,6 +110,8 @@ struct Pictures {
     shown: HashMap<Slot, Picture>,
     errors: HashMap<Slot, String>,
     renders: u64,
+    /// The side of the last picture rendered, in pixels (0: none yet).
+    last_side: usize,
     /// A drag is under way: slow pictures are rendered at half their side
     /// until it stops.
     preview: bool,
@@ -325,6 +327,15 @@ impl CourseView {
         }
     }
 
+    /// The side in pixels of the last picture rendered (0: none yet).
+    #[must_use]
+    pub fn last_side(&self) -> usize {
+        match &self.phase {
+            Phase::Lab(s) => s.pictures.last_side,
+            Phase::Identity(_) => 0,
+        }
+    }
+
     /// Draws one frame (a whole window's worth).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         if !self.fonts_added {
@@ -507,6 +518,7 @@ impl Session {
                 shown: HashMap::new(),
                 errors: HashMap::new(),
                 renders: 0,
+                last_side: 0,
                 preview: false,
                 full_ms: HashMap::new(),
             },
@@ -1044,6 +1056,7 @@ impl Pictures {
             origin.clone()
         };
         self.renders += 1;
+        self.last_side = px;
         let film = match lesson::render_figure(
             &figure,
             &RenderSettings::new(px, px),

@@ -210,7 +210,8 @@ impl Watch {
 /// view took (rendering and uploading pictures included), the pictures
 /// rendered so far, whether the light was being dragged (1 or 0) and the
 /// milliseconds since the previous frame began (its frame time, painting
-/// included; 0 on the first): how the frame time while dragging is
+/// included; 0 on the first) and the side of the last picture rendered (a
+/// preview's while dragging): how the frame time while dragging is
 /// measured.
 struct FrameLog {
     out: std::io::BufWriter<std::fs::File>,
@@ -247,11 +248,12 @@ impl eframe::App for LabApp {
             log.last = Some(start);
             let _ = writeln!(
                 log.out,
-                "{:.3} {} {} {:.3}",
+                "{:.3} {} {} {:.3} {}",
                 start.elapsed().as_secs_f64() * 1e3,
                 self.view.renders(),
                 u8::from(self.view.dragging()),
-                interval
+                interval,
+                self.view.last_side()
             );
             let _ = log.out.flush();
         }

@@ -361,17 +361,121 @@ pub fn srgb_decode(s: f64) -> f64 {
 
 /// A linear value to 8-bit sRGB: clamped to [0, 1], encoded in f64, rounded to
 /// nearest. NaN (which the renderer never produces) maps to 0.
+///
+/// This is the definition; [`srgb8`] gives the same byte for every f32
+/// from a table, a few times faster.
 #[must_use]
-pub fn srgb8(v: f32) -> u8 {
+pub fn srgb8_exact(v: f32) -> u8 {
     if v.is_nan() {
         return 0;
     }
     (srgb_encode(f64::from(v)) * 255.0).round() as u8
 }
 
+/// A linear value to 8-bit sRGB, exactly [`srgb8_exact`] for every f32
+/// (tested over all of them in [0, 1]), by table: the 255 thresholds where
+/// the byte steps up are found once by bisection on [`srgb8_exact`] itself
+/// (it is monotone), and a table over the float's exponent and top 8
+/// mantissa bits holds each bucket's byte at its start and the one
+/// threshold that may fall inside it (buckets are 0.4 % wide; thresholds
+/// are at least 0.89 % apart). One load, one compare, no `powf`: a 512²
+/// film encodes in 1.4 ms instead of 12.6 ms here (the window does it for
+/// every picture it shows).
+#[must_use]
+#[inline]
+pub fn srgb8(v: f32) -> u8 {
+    // NaN and −0 too.
+    if v.is_nan() || v <= 0.0 {
+        return 0;
+    }
+    if v >= 1.0 {
+        return 255;
+    }
+    let t = srgb8_table();
+    let i = (v.to_bits() >> BUCKET_SHIFT) as usize;
+    t.base[i] + u8::from(v >= t.step[i])
+}
+
+/// Bits below a bucket's index: buckets of 2⁻⁸ of an octave.
+const BUCKET_SHIFT: u32 = 15;
+/// Buckets from 0 up to 1.0's bits.
+const BUCKETS: usize = (0x3F80_0000 >> BUCKET_SHIFT) as usize;
+
+struct Srgb8Table {
+    /// The byte at the bucket's smallest value.
+    base: Vec<u8>,
+    /// The threshold inside the bucket where the byte goes up by one;
+    /// infinity where it does not.
+    step: Vec<f32>,
+}
+
+fn srgb8_table() -> &'static Srgb8Table {
+    static TABLE: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut base = Vec::with_capacity(BUCKETS);
+        let mut step = vec![f32::INFINITY; BUCKETS];
+        for i in 0..BUCKETS {
+            base.push(srgb8_exact(f32::from_bits((i as u32) << BUCKET_SHIFT)));
+        }
+        for k in 1..=255u8 {
+            // The least positive f32 whose byte is ≥ k, by bisection on
+            // the bits (positive floats order as their bits do).
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if srgb8_exact(f32::from_bits(mid)) >= k {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let i = (hi >> BUCKET_SHIFT) as usize;
+            // A threshold at a bucket's start is in `base` already.
+            if i < BUCKETS && hi & ((1 << BUCKET_SHIFT) - 1) != 0 {
+                step[i] = f32::from_bits(hi);
+            }
+        }
+        Srgb8Table { base, step }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The table encoder is the definition for every f32 from 0 to 1 (all
+    /// 1 065 353 217 of them, in parallel), and for the specials.
+    #[test]
+    fn table_srgb8_is_exact_for_every_float() {
+        use rayon::prelude::*;
+        let one = 1.0f32.to_bits();
+        let bad = (0..=one / 4096)
+            .into_par_iter()
+            .map(|chunk| {
+                let lo = chunk * 4096;
+                let hi = (lo + 4096).min(one + 1);
+                (lo..hi)
+                    .filter(|&b| {
+                        let v = f32::from_bits(b);
+                        srgb8(v) != srgb8_exact(v)
+                    })
+                    .count()
+            })
+            .sum::<usize>();
+        assert_eq!(bad, 0, "floats where the table differs");
+        for v in [
+            f32::NAN,
+            -0.0,
+            -1.0,
+            f32::NEG_INFINITY,
+            1.0,
+            1.5,
+            f32::INFINITY,
+            f32::MAX,
+        ] {
+            assert_eq!(srgb8(v), srgb8_exact(v), "{v}");
+        }
+    }
 
     #[test]
     fn srgb_endpoints_and_known_values() {

@@ -22,7 +22,7 @@ pub mod texture;
 mod toolbox;
 pub mod view;
 
-pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8};
+pub use film::{Film, FilmError, FilmFormat, srgb_decode, srgb_encode, srgb8, srgb8_exact};
 pub use geometry::{
     BumpSpec, HIGH_POLY, MAX_SCALE, MeshSpec, NormalMapSpec, NormalTransform, Object, PLANE_Y,
     is_scale,
