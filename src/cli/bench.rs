@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// A reduced set (smaller images, one case a family, fewer frames) that
-    /// runs in seconds.
+    /// A reduced set (smaller images, fewer cases and frames) that runs in
+    /// seconds.
     #[arg(long)]
     pub quick: bool,
 
