@@ -589,36 +589,50 @@ impl<'a> Toolbox<'a> {
 
     /// The mean of an n×n grid of samples over pixel (i, j).
     fn grid_mean(&self, i: usize, j: usize, w: usize, h: usize, n: usize) -> Vec3 {
-        let f = &self.frame;
         let mut sum = Vec3::ZERO;
-        for b in 0..n {
-            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / n as f64, h);
-            for a in 0..n {
-                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / n as f64, w);
-                sum += self.radiance_at(x, y);
-            }
-        }
+        for_grid(&self.frame, (i, j), (w, h), n, |_, x, y| {
+            sum += self.radiance_at(x, y);
+        });
         sum / (n * n) as f32
     }
 
     /// The 2×2 grid over pixel (i, j): its mean and its spread (the largest
     /// channel range).
     fn coarse(&self, i: usize, j: usize, w: usize, h: usize) -> (Vec3, f32) {
-        let f = &self.frame;
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         let mut sum = Vec3::ZERO;
-        for b in 0..COARSE {
-            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / COARSE as f64, h);
-            for a in 0..COARSE {
-                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / COARSE as f64, w);
-                let c = self.radiance_at(x, y);
-                lo = lo.min(c);
-                hi = hi.max(c);
-                sum += c;
-            }
-        }
+        for_grid(&self.frame, (i, j), (w, h), COARSE, |_, x, y| {
+            let c = self.radiance_at(x, y);
+            lo = lo.min(c);
+            hi = hi.max(c);
+            sum += c;
+        });
         (sum / (COARSE * COARSE) as f32, (hi - lo).max_element())
+    }
+}
+
+/// Visits the n×n sample points of pixel (i, j) of a w×h image, row by row
+/// from the top: `visit((a, b), x, y)` at image-plane point
+/// (x_edge(i + (a + ½)/n), y_edge(j + (b + ½)/n)). Every grid of the
+/// toolbox (coarse, fine, meshes' sub-samples, uniform supersampling)
+/// samples these points in this order.
+fn for_grid(
+    f: &CameraFrame,
+    (i, j): (usize, usize),
+    (w, h): (usize, usize),
+    n: usize,
+    mut visit: impl FnMut((usize, usize), f64, f64),
+) {
+    for b in 0..n {
+        let y = f.y_edge(j as f64 + (b as f64 + 0.5) / n as f64, h);
+        for a in 0..n {
+            visit(
+                (a, b),
+                f.x_edge(i as f64 + (a as f64 + 0.5) / n as f64, w),
+                y,
+            );
+        }
     }
 }
 
@@ -718,33 +732,29 @@ fn mesh_grid<P: Send>(
         .for_each(|(j, row)| {
             for (i, px) in row.iter_mut().enumerate() {
                 let mut sum = Vec3::ZERO;
-                for b in 0..sub {
-                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
-                    for a in 0..sub {
-                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
-                        let frag = gb.get(i * sub + a, j * sub + b);
-                        let ray = f.ray(x, y);
-                        let plane = if tb.scene.plane {
-                            hit_plane(&ray).and_then(|t| {
-                                let p = ray.at(t);
-                                f.project(p).map(|q| (q.depth, t))
-                            })
-                        } else {
-                            None
-                        };
-                        sum += match (frag, plane) {
-                            (Some(fr), pl) if pl.is_none_or(|(d, _)| fr.depth <= d) => {
-                                if shading == Shading::Gouraud {
-                                    fr.color
-                                } else {
-                                    tb.shade(&tb.mesh_hit(fr.position, fr.normal))
-                                }
+                for_grid(&f, (i, j), (w, h), sub, |(a, b), x, y| {
+                    let frag = gb.get(i * sub + a, j * sub + b);
+                    let ray = f.ray(x, y);
+                    let plane = if tb.scene.plane {
+                        hit_plane(&ray).and_then(|t| {
+                            let p = ray.at(t);
+                            f.project(p).map(|q| (q.depth, t))
+                        })
+                    } else {
+                        None
+                    };
+                    sum += match (frag, plane) {
+                        (Some(fr), pl) if pl.is_none_or(|(d, _)| fr.depth <= d) => {
+                            if shading == Shading::Gouraud {
+                                fr.color
+                            } else {
+                                tb.shade(&tb.mesh_hit(fr.position, fr.normal))
                             }
-                            (_, Some((_, t))) => tb.shade(&tb.plane_hit(&ray, t)),
-                            _ => tb.scene.background,
-                        };
-                    }
-                }
+                        }
+                        (_, Some((_, t))) => tb.shade(&tb.plane_hit(&ray, t)),
+                        _ => tb.scene.background,
+                    };
+                });
                 *px = put(sum);
             }
         });
@@ -802,13 +812,9 @@ pub fn supersample<P: Send>(
         .for_each(|(j, row)| {
             for (i, px) in row.iter_mut().enumerate() {
                 let mut sum = DVec3::ZERO;
-                for b in 0..n {
-                    let y = f.y_edge(j as f64 + (b as f64 + 0.5) / n as f64, height);
-                    for a in 0..n {
-                        let x = f.x_edge(i as f64 + (a as f64 + 0.5) / n as f64, width);
-                        sum += tb.radiance_at(x, y).as_dvec3();
-                    }
-                }
+                for_grid(&f, (i, j), (width, height), n, |_, x, y| {
+                    sum += tb.radiance_at(x, y).as_dvec3();
+                });
                 *px = put((sum * inv).to_array());
             }
         });
