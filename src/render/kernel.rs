@@ -49,23 +49,20 @@ impl Batch {
         self.spec_ranges.clear();
     }
 
-    /// Fills the batch with the `count` image points x = x0 + k·dx at height
-    /// y, and computes the normal (and inside mask) of each.
-    pub fn set_row(&mut self, x0: f64, dx: f64, count: usize, y: f64) {
-        self.clear();
-        for v in [&mut self.nx, &mut self.ny, &mut self.nz, &mut self.inside] {
-            v.resize(count, 0.0);
+    /// Fills the batch with the image points (xs[k], y) and computes the
+    /// normal (and inside mask) of each. Lengths are set, not cleared, so a
+    /// batch of the same length as before is not zeroed first.
+    pub fn set_row(&mut self, xs: &[f32], y: f64) {
+        let n = xs.len();
+        self.spec_ranges.clear();
+        self.nx.clear();
+        self.nx.extend_from_slice(xs);
+        for v in [&mut self.ny, &mut self.nz, &mut self.inside] {
+            v.resize(n, 0.0);
         }
         let yf = y as f32;
-        for (k, x) in self.nx.iter_mut().enumerate() {
-            *x = (x0 + dx * k as f64) as f32;
-        }
         self.ny.fill(yf);
-        for ((x, z), m) in self.nx.iter().zip(&mut self.nz).zip(&mut self.inside) {
-            let r2 = x * x + yf * yf;
-            *z = (1.0 - r2).max(0.0).sqrt();
-            *m = if r2 <= 1.0 { 1.0 } else { 0.0 };
-        }
+        row_normals(&self.nx, yf, &mut self.nz[..n], &mut self.inside[..n]);
     }
 
     /// Makes room for `n` more points without reallocating.
@@ -83,6 +80,95 @@ impl Batch {
         self.ny.push(y as f32);
         self.nz.push(z as f32);
         self.inside.push(1.0);
+    }
+}
+
+/// The image-plane x of every pixel centre of a row of `width`, as f32: the
+/// same for every row, so computed once per band.
+pub(crate) fn centre_xs(width: usize, xs: &mut Vec<f32>) {
+    let x0 = super::view::x_edge(0.5, width);
+    let dx = super::view::x_edge(1.5, width) - x0;
+    xs.clear();
+    xs.extend((0..width).map(|k| (x0 + dx * k as f64) as f32));
+}
+
+/// The lab sphere's normal z (0 off the disk) and inside mask at (x, y).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn row_normals(xs: &[f32], y: f32, nz: &mut [f32], inside: &mut [f32]) {
+    let n = nz.len().min(inside.len()).min(xs.len());
+    let (xs, nz, inside) = (&xs[..n], &mut nz[..n], &mut inside[..n]);
+    for k in 0..n {
+        let x = xs[k];
+        let r2 = x * x + y * y;
+        nz[k] = (1.0 - r2).max(0.0).sqrt();
+        inside[k] = if r2 <= 1.0 { 1.0 } else { 0.0 };
+    }
+}
+
+/// The columns of the disk's chord in a row of centres `xs` at height y:
+/// the points with x² + y² ≤ 1 in f32, exactly as [`Batch::set_row`] masks
+/// them. `xs` increases, so they are one contiguous run (empty if none).
+/// Its ends are estimated in f64 and then settled by that same test.
+pub(crate) fn chord(xs: &[f32], y: f64) -> std::ops::Range<usize> {
+    let n = xs.len();
+    if n == 0 {
+        return 0..0;
+    }
+    let yf = y as f32;
+    let inside = |k: usize| xs[k] * xs[k] + yf * yf <= 1.0;
+    let (x0, x1) = (f64::from(xs[0]), f64::from(xs[n - 1]));
+    let dx = if n > 1 {
+        (x1 - x0) / (n - 1) as f64
+    } else {
+        1.0
+    };
+    let half = (1.0 - y * y).max(0.0).sqrt();
+    let at = |x: f64| ((x - x0) / dx).round().clamp(0.0, n as f64) as usize;
+    // The first inside point: x² falls along the row's left half, so the
+    // points before it (with x < 0) are outside and it is inside.
+    let mut i0 = at(-half);
+    while i0 < n && xs[i0] < 0.0 && !inside(i0) {
+        i0 += 1;
+    }
+    while i0 > 0 && inside(i0 - 1) {
+        i0 -= 1;
+    }
+    // One past the last inside point, the same way on the right half.
+    let mut i1 = (at(half) + 1).clamp(i0, n);
+    while i1 > 0 && xs[i1 - 1] >= 0.0 && !inside(i1 - 1) {
+        i1 -= 1;
+    }
+    while i1 < n && inside(i1) {
+        i1 += 1;
+    }
+    i0..i1.max(i0)
+}
+
+/// Fills pixels with one colour, eight pixels per copy.
+pub(crate) fn fill_rgb(out: &mut [[f32; 3]], c: [f32; 3]) {
+    let pattern: [[f32; 3]; 8] = [c; 8];
+    let mut chunks = out.chunks_exact_mut(8);
+    for chunk in &mut chunks {
+        chunk.copy_from_slice(&pattern);
+    }
+    chunks.into_remainder().fill(c);
+}
+
+/// Writes the batch's radiance into pixels, interleaving the channels.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+pub(crate) fn write_rgb(batch: &Batch, out: &mut [[f32; 3]]) {
+    let n = out.len();
+    let (r, g, b) = (&batch.r[..n], &batch.g[..n], &batch.b[..n]);
+    for k in 0..n {
+        out[k] = [r[k], g[k], b[k]];
     }
 }
 
@@ -280,6 +366,46 @@ fn specular(
                     },
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The chord is exactly the run of points `set_row` marks inside, for
+    /// every width up to 300 and rows through the disk, at its top and
+    /// bottom, just outside it and through the centre.
+    #[test]
+    fn chord_is_the_inside_run() {
+        let mut xs = Vec::new();
+        let mut batch = Batch::default();
+        for w in 1..=300 {
+            centre_xs(w, &mut xs);
+            let mut ys: Vec<f64> = (0..=40).map(|k| -1.1 + 2.2 * f64::from(k) / 40.0).collect();
+            for e in [0.0, 1e-7, 1e-4, 0.01] {
+                ys.extend([1.0 - e, -1.0 + e, 1.0 + e, -1.0 - e, e, -e]);
+            }
+            for y in ys {
+                batch.set_row(&xs, y);
+                let inside: Vec<usize> = (0..w).filter(|&k| batch.inside[k] > 0.0).collect();
+                let got = chord(&xs, y);
+                match (inside.first(), inside.last()) {
+                    (Some(&a), Some(&b)) => assert_eq!(got, a..b + 1, "w {w} y {y}"),
+                    _ => assert!(got.is_empty(), "w {w} y {y}: {got:?}"),
+                }
+                assert_eq!(inside.len(), got.len(), "w {w} y {y}: one run");
+            }
+        }
+    }
+
+    #[test]
+    fn fill_rgb_fills_every_pixel() {
+        for n in [0, 1, 7, 8, 9, 23] {
+            let mut px = vec![[9.0; 3]; n];
+            fill_rgb(&mut px, [0.1, 0.2, 0.3]);
+            assert!(px.iter().all(|&p| p == [0.1, 0.2, 0.3]), "{n}");
         }
     }
 }

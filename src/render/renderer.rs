@@ -4,7 +4,7 @@ use super::adaptive::{
     CROSSED, NodeQueue, OUTSIDE, STENCIL_HALO, UNCROSSED, classify_row, smooth_rule_row,
 };
 use super::frame::{Frame, FrameLight};
-use super::kernel::{Batch, shade};
+use super::kernel::{Batch, centre_xs, chord, fill_rgb, shade, write_rgb};
 use super::terms::{self, TermPasses, Terms};
 use super::toolbox::Maps;
 use super::view::{x_edge, y_edge};
@@ -50,6 +50,8 @@ pub struct Renderer {
 #[derive(Debug, Default)]
 struct Scratch {
     batch: Batch,
+    /// The x of every pixel centre of a row (see `kernel::centre_xs`).
+    xs: Vec<f32>,
     /// Centre samples of the band and its halo, per channel, row-major.
     grid: [Vec<f32>; 3],
     /// The normal's z at each centre of `grid`.
@@ -212,31 +214,46 @@ fn row_spec_range(
     Some((k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize))
 }
 
-/// Shades the pixel centres of row `j` into the scratch batch.
-fn shade_centre_row(frame: &Frame, batch: &mut Batch, j: usize) {
+/// Shades the pixel centres `xs` (see `centre_xs`) of row `j`, or the run
+/// `cols` of them, into the scratch batch.
+fn shade_centre_row(
+    frame: &Frame,
+    batch: &mut Batch,
+    xs: &[f32],
+    cols: std::ops::Range<usize>,
+    j: usize,
+) {
     let (w, h) = (frame.width, frame.height);
     let x0 = x_edge(0.5, w);
     let dx = x_edge(1.5, w) - x0;
     let y = y_edge(j as f64 + 0.5, h);
-    batch.set_row(x0, dx, w, y);
+    batch.set_row(&xs[cols.clone()], y);
     for l in &frame.lights {
-        let range = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
-        batch.spec_ranges.push(range);
+        let (k0, k1) = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
+        let clip = |k: usize| k.clamp(cols.start, cols.end) - cols.start;
+        batch.spec_ranges.push((clip(k0), clip(k1)));
     }
     shade(frame, batch);
 }
 
+/// Centre mode: only the disk's chord of each row is shaded; the rest of
+/// the row is the background.
 fn centre_band(frame: &Frame, s: &mut Scratch, j0: usize, j1: usize, out: &mut [[f32; 3]]) -> u64 {
-    let w = frame.width;
+    let (w, h) = (frame.width, frame.height);
+    centre_xs(w, &mut s.xs);
+    let mut samples = 0;
     for j in j0..j1 {
-        shade_centre_row(frame, &mut s.batch, j);
         let row = &mut out[(j - j0) * w..(j - j0 + 1) * w];
-        let b = &s.batch;
-        for (i, px) in row.iter_mut().enumerate() {
-            *px = [b.r[i], b.g[i], b.b[i]];
+        let cols = chord(&s.xs, y_edge(j as f64 + 0.5, h));
+        fill_rgb(&mut row[..cols.start], frame.background);
+        fill_rgb(&mut row[cols.end..], frame.background);
+        if !cols.is_empty() {
+            shade_centre_row(frame, &mut s.batch, &s.xs, cols.clone(), j);
+            write_rgb(&s.batch, &mut row[cols.clone()]);
         }
+        samples += cols.len() as u64;
     }
-    ((j1 - j0) * w) as u64
+    samples
 }
 
 fn aa_band(
@@ -261,6 +278,7 @@ fn aa_band(
         hard,
         acc,
         nodes,
+        xs,
     } = s;
     for g in grid.iter_mut() {
         g.resize(rows * w, 0.0);
@@ -269,6 +287,7 @@ fn aa_band(
     code.resize(rows * w, 0);
     x_edges.clear();
     x_edges.extend((0..=w).map(|i| x_edge(i as f64, w)));
+    centre_xs(w, xs);
     class.resize(w, OUTSIDE);
     for v in smooth_v.iter_mut() {
         v.resize(w, 0.0);
@@ -285,7 +304,7 @@ fn aa_band(
         if !ok {
             continue;
         }
-        shade_centre_row(frame, batch, jj as usize);
+        shade_centre_row(frame, batch, xs, 0..w, jj as usize);
         samples += w as u64;
         let span = rr * w..(rr + 1) * w;
         grid[0][span.clone()].copy_from_slice(&batch.r);
