@@ -41,6 +41,7 @@ use super::adaptive::{
 };
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
+use super::kernel::fill_rgb;
 use super::renderer::{BAND, for_bands};
 use super::view::{x_edge, y_edge};
 use crate::shade::{HalfVector, Model, blinn_phong, phong};
@@ -103,6 +104,9 @@ struct Geometry {
     /// 1 where the pixel and every centre its smooth-pixel stencil reads lie
     /// inside the disk, 0 elsewhere.
     deep: Vec<u8>,
+    /// Per row, the columns whose squares reach into the disk: c, m and
+    /// every term are 0 outside them.
+    rows: Vec<(usize, usize)>,
 }
 
 #[derive(Debug, Default)]
@@ -111,6 +115,8 @@ struct LightTerms {
     d: Vec<f32>,
     s_key: Option<SpecularKey>,
     s: Vec<f32>,
+    /// Per band of [`BAND`] rows, the columns where `s` may be non-zero.
+    s_cols: Vec<(usize, usize)>,
 }
 
 /// Which passes the last render ran: for tests and benchmarks.
@@ -270,7 +276,12 @@ impl Terms {
                         shininess: frame.shininess,
                         tol,
                     };
-                    spec.run(&self.geometry, &mut terms.s, &self.scratch, &counters);
+                    spec.run(
+                        &self.geometry,
+                        (&mut terms.s, &mut terms.s_cols),
+                        &self.scratch,
+                        &counters,
+                    );
                     terms.s_key = Some(key);
                     passes.specular += 1;
                 }
@@ -438,6 +449,20 @@ impl Columns {
     }
 }
 
+impl Columns {
+    /// The columns of a row whose squares reach into the disk, for the
+    /// row's least y² `ny2`: those with near2 + ny2 < 1, the pixels the
+    /// geometry pass does not set to 0. near2 falls to the centre column
+    /// and rises after it, so they are one run, found by bisection.
+    fn covered(&self, ny2: f64) -> (usize, usize) {
+        let outside = |&v: &f64| v + ny2 >= 1.0;
+        let mid = self.xc.partition_point(|&x| x < 0.0);
+        let i0 = self.near2[..mid].partition_point(outside);
+        let i1 = mid + self.near2[mid..].partition_point(|v| !outside(v));
+        (i0, i1.max(i0))
+    }
+}
+
 /// The same for a row: (least y², largest y², largest y² widened by two).
 fn row_extent(j: usize, h: usize) -> (f64, f64, f64) {
     let ph = y_edge(0.0, h) - y_edge(1.0, h);
@@ -525,6 +550,7 @@ fn geometry_pass(
         v.resize(n, 0.0);
     }
     g.deep.resize(n, 0);
+    g.rows.resize(h, (0, 0));
     let mut bands: Vec<_> = g
         .cov
         .chunks_mut(BAND * w)
@@ -532,12 +558,13 @@ fn geometry_pass(
         .zip(g.my.chunks_mut(BAND * w))
         .zip(g.mz.chunks_mut(BAND * w))
         .zip(g.deep.chunks_mut(BAND * w))
-        .map(|((((c, x), y), z), d)| (c, x, y, z, d))
+        .zip(g.rows.chunks_mut(BAND))
+        .map(|(((((c, x), y), z), d), r)| (c, x, y, z, d, r))
         .collect();
     bands
         .par_iter_mut()
         .enumerate()
-        .for_each(|(band, (cov, mx, my, mz, deep))| {
+        .for_each(|(band, (cov, mx, my, mz, deep, covered))| {
             let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
             let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
             let Scratch {
@@ -573,6 +600,7 @@ fn geometry_pass(
             let mut samples = (rows * w) as u64;
             let mut hard = 0u64;
             for j in j0..j1 {
+                covered[j - j0] = cols.covered(row_extent(j, h).0);
                 let rr = j - j0 + HALO;
                 stencil_row(grid, w, rr, val, err);
                 let span = (j - j0) * w..(j - j0 + 1) * w;
@@ -968,7 +996,7 @@ impl SpecPass<'_> {
     fn run(
         &self,
         geo: &Geometry,
-        out: &mut [f32],
+        (out, s_cols): (&mut [f32], &mut Vec<(usize, usize)>),
         scratch: &[Mutex<Scratch>],
         counters: &Counters,
     ) {
@@ -996,12 +1024,12 @@ impl SpecPass<'_> {
         });
         let half = (hx as f32, hy as f32);
         let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
-        for_bands(out, w, h, scratch, |out, j0, j1, s| {
-            out.fill(0.0);
-            let Some(((px, py), r)) = reach else { return };
-            let pz = f64::from(hv.h.z);
-            // The columns whose pixels reach into the cull disk (for the
-            // band's rows), and the centres their stencils read.
+        // Per band, the columns whose pixels reach into the cull disk (for
+        // the band's rows); S̄ is 0 outside them.
+        let band_cols = |j0: usize, j1: usize| {
+            let Some(((px, py), r)) = reach else {
+                return (0, 0);
+            };
             let (yb, yt) = (y_edge(j1 as f64, h), y_edge(j0 as f64, h));
             let dy = if py > yt {
                 py - yt
@@ -1011,17 +1039,27 @@ impl SpecPass<'_> {
                 0.0
             };
             if dy > r {
-                return;
+                return (0, 0);
             }
             let half_x = (r * r - dy * dy).sqrt();
             let col = |x: f64| ((x + 1.1) / pw).floor();
-            let (c0, c1) = (
+            (
                 col(px - half_x).max(0.0).min(w as f64) as usize,
                 (col(px + half_x) + 1.0).clamp(0.0, w as f64) as usize,
-            );
+            )
+        };
+        s_cols.clear();
+        s_cols.extend((0..h.div_ceil(BAND)).map(|b| band_cols(b * BAND, ((b + 1) * BAND).min(h))));
+        let s_cols = &*s_cols;
+        for_bands(out, w, h, scratch, |out, j0, j1, s| {
+            out.fill(0.0);
+            let Some(((px, py), r)) = reach else { return };
+            let pz = f64::from(hv.h.z);
+            let (c0, c1) = s_cols[j0 / BAND];
             if c0 >= c1 {
                 return;
             }
+            // The centres the stencils of those columns read.
             let (g0, g1) = (c0.saturating_sub(HALO), (c1 + HALO).min(w));
             let gw = g1 - g0;
             let rows = j1 - j0 + 2 * HALO;
@@ -1112,27 +1150,36 @@ impl SpecPass<'_> {
     }
 }
 
-/// Lo̅ = bg·(1 − c) + A·c + Σ kd_l ⊙ D̄_l + ks_l ⊙ S̄_l, per pixel.
+/// Lo̅ = bg·(1 − c) + A·c + Σ kd_l ⊙ D̄_l + ks_l ⊙ S̄_l, per pixel: the
+/// background alone outside each row's covered columns, each S̄ only over
+/// its band's columns (every term is 0 elsewhere, so the sum is the same).
 fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Film) {
     let (w, h) = (frame.width, frame.height);
-    let (a, bg) = (frame.ambient, frame.background);
     film.pixels_mut()[..w * h]
         .par_chunks_mut(BAND * w)
         .enumerate()
         .for_each(|(band, out)| {
-            let span = band * BAND * w..band * BAND * w + out.len();
-            recombine_span(
-                frame,
-                a,
-                bg,
-                &geo.cov[span.clone()],
-                lights,
-                span.start,
-                out,
-            );
+            let mut acc = [[0.0f32; RECOMBINE_CHUNK]; 3];
+            for (r, row) in out.chunks_mut(w).enumerate() {
+                let j = band * BAND + r;
+                let (i0, i1) = geo.rows[j];
+                fill_rgb(&mut row[..i0], frame.background);
+                fill_rgb(&mut row[i1..], frame.background);
+                let spec = |t: &LightTerms| {
+                    let (c0, c1) = t.s_cols.get(band).copied().unwrap_or((0, w));
+                    (c0.clamp(i0, i1), c1.clamp(i0, i1))
+                };
+                let at = (j * w, i0);
+                recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
+            }
         });
 }
 
+/// Pixels per channel-major chunk of the recombination.
+const RECOMBINE_CHUNK: usize = 256;
+
+/// Recombines the pixels `out` of one row from pixel index `at`, column
+/// `i0`, on; `spec(t)` is the column range where light t's S̄ is added.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1140,34 +1187,43 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 ))]
 fn recombine_span(
     frame: &Frame,
-    a: [f32; 3],
-    bg: [f32; 3],
-    cov: &[f32],
+    geo: &Geometry,
     lights: &[LightTerms],
-    start: usize,
+    spec: &dyn Fn(&LightTerms) -> (usize, usize),
+    (row_start, i0): (usize, usize),
+    acc: &mut [[f32; RECOMBINE_CHUNK]; 3],
     out: &mut [[f32; 3]],
 ) {
+    let (a, bg) = (frame.ambient, frame.background);
     // In chunks, channel-major, so each light's sum vectorises; then
     // interleaved into the film.
-    const CHUNK: usize = 256;
-    let mut acc = [[0.0f32; CHUNK]; 3];
+    const CHUNK: usize = RECOMBINE_CHUNK;
     for (c0, out) in (0..out.len()).step_by(CHUNK).zip(out.chunks_mut(CHUNK)) {
         let n = out.len();
-        let at = start + c0;
+        // This chunk's columns, and where they sit in the buffers.
+        let (col0, col1) = (i0 + c0, i0 + c0 + n);
+        let at = row_start + col0;
+        let cov = &geo.cov[at..at + n];
         for (k, acc) in acc.iter_mut().enumerate() {
             let (bgk, ak) = (bg[k], a[k]);
-            for (v, &c) in acc[..n].iter_mut().zip(&cov[c0..c0 + n]) {
+            for (v, &c) in acc[..n].iter_mut().zip(cov) {
                 *v = bgk + c * (ak - bgk);
             }
         }
         for (fl, t) in frame.lights.iter().zip(lights) {
-            for (on, coef, buf) in [(fl.diffuse, fl.kd, &t.d), (fl.specular, fl.ks, &t.s)] {
-                if !on {
+            let (s0, s1) = spec(t);
+            let (s0, s1) = (s0.clamp(col0, col1), s1.clamp(col0, col1));
+            for (on, coef, buf, (k0, k1)) in [
+                (fl.diffuse, fl.kd, &t.d, (col0, col1)),
+                (fl.specular, fl.ks, &t.s, (s0, s1)),
+            ] {
+                if !on || k0 >= k1 {
                     continue;
                 }
-                let src = &buf[at..at + n];
+                let src = &buf[row_start + k0..row_start + k1];
                 for (acc, &ck) in acc.iter_mut().zip(&coef) {
-                    for (v, &x) in acc[..n].iter_mut().zip(src) {
+                    let acc = &mut acc[k0 - col0..k1 - col0];
+                    for (v, &x) in acc.iter_mut().zip(src) {
                         *v += ck * x;
                     }
                 }
@@ -1198,6 +1254,46 @@ mod tests {
         s.material.shininess = 60.0;
         s.material.kd = 0.5;
         s
+    }
+
+    /// The recombination skips what is 0: outside each row's covered
+    /// columns the coverage, mean normal and every term are exactly 0, and
+    /// each S̄ is 0 outside its band's columns, at sizes odd and even.
+    #[test]
+    fn terms_are_zero_where_the_recombination_skips_them() {
+        for (w, h) in [(160, 140), (97, 61), (64, 200)] {
+            let settings = RenderSettings::new(w, h);
+            let mut frame = Frame::empty();
+            frame.prepare(&scene(), &settings);
+            assert!(covers(&frame));
+            let mut terms = Terms::default();
+            let mut film = Film::new(w, h);
+            terms.render(&frame, true, &mut film);
+            let g = &terms.geometry;
+            let mut covered = 0;
+            for j in 0..h {
+                let (i0, i1) = g.rows[j];
+                covered += i1 - i0;
+                for i in (0..i0).chain(i1..w) {
+                    let p = j * w + i;
+                    let all = [g.cov[p], g.mx[p], g.my[p], g.mz[p]]
+                        .into_iter()
+                        .chain(terms.lights.iter().flat_map(|t| [t.d[p], t.s[p]]));
+                    for v in all {
+                        assert_eq!(v, 0.0, "{w}×{h} ({i},{j})");
+                    }
+                }
+                for t in &terms.lights {
+                    let (c0, c1) = t.s_cols[j / BAND];
+                    for i in (0..c0.min(w)).chain(c1.max(c0)..w) {
+                        assert_eq!(t.s[j * w + i], 0.0, "S̄ {w}×{h} ({i},{j})");
+                    }
+                }
+            }
+            // The skip is real: about π/4.84 of the image is covered.
+            let frac = covered as f64 / (w * h) as f64;
+            assert!((0.6..0.75).contains(&frac), "{w}×{h}: {frac}");
+        }
     }
 
     /// A renderer that keeps its terms gives, after every kind of change,
