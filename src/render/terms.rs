@@ -154,6 +154,8 @@ struct Scratch {
     val: Vec<f32>,
     err: Vec<f32>,
     flag: Vec<u8>,
+    /// The x of a band's pixel centres (see [`centre_row_x`]).
+    xs: Vec<f32>,
     /// The closed-form corner values of a band's current row, at its top
     /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
     corners: [CornerRow; 2],
@@ -385,19 +387,23 @@ fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f3
     smooth_rule_row(g, gw, rr, value, err);
 }
 
+/// The x of the pixel centres x0 + k·dx, k < n, rounded to f32 once (for
+/// every row of a band) rather than per row.
+fn centre_row_x(x0: f64, dx: f64, n: usize, out: &mut Vec<f32>) {
+    out.clear();
+    out.extend((0..n).map(|k| (x0 + dx * k as f64) as f32));
+}
+
 /// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
-/// disk), into `out`.
+/// disk), into `out`, from the centres' x (see [`centre_row_x`]).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn z_row(w: usize, h: usize, j: usize, out: &mut [f32]) {
+fn z_row(xs: &[f32], h: usize, j: usize, out: &mut [f32]) {
     let y = y_edge(j as f64 + 0.5, h) as f32;
-    let x0 = x_edge(0.5, w);
-    let dx = pixel_size(w, h).0;
-    for (k, z) in out.iter_mut().enumerate() {
-        let x = (x0 + dx * k as f64) as f32;
+    for (z, &x) in out.iter_mut().zip(xs) {
         *z = (1.0 - x * x - y * y).max(0.0).sqrt();
     }
 }
@@ -504,19 +510,33 @@ fn geometry_row(
     (zbar, err): (&[f32], &[f32]),
     (cov, mx, my, mz): (&mut [f32], &mut [f32], &mut [f32], &mut [f32]),
     flag: &mut [u8],
+    (i0, i1): (usize, usize),
 ) {
+    // Outside the covered columns every output is 0.
     let w = cov.len();
-    let (xc, near2) = (&cols.xc[..w], &cols.near2[..w]);
-    let [sxa, sxb, sxc] = &cols.stencil_x2;
-    let (sxa, sxb, sxc) = (&sxa[..w], &sxb[..w], &sxc[..w]);
-    let (zbar, err, mx, my, mz, flag) = (
-        &zbar[..w],
-        &err[..w],
-        &mut mx[..w],
-        &mut my[..w],
-        &mut mz[..w],
-        &mut flag[..w],
+    for c in [&mut *cov, &mut *mx, &mut *my, &mut *mz] {
+        c[..i0].fill(0.0);
+        c[i1..w].fill(0.0);
+    }
+    flag[..i0].fill(0);
+    flag[i1..w].fill(0);
+    let r = i0..i1;
+    let w = r.len();
+    let (cov, mx, my, mz, flag) = (
+        &mut cov[r.clone()],
+        &mut mx[r.clone()],
+        &mut my[r.clone()],
+        &mut mz[r.clone()],
+        &mut flag[r.clone()],
     );
+    let (xc, near2, zbar, err) = (
+        &cols.xc[r.clone()],
+        &cols.near2[r.clone()],
+        &zbar[r.clone()],
+        &err[r.clone()],
+    );
+    let [sxa, sxb, sxc] = &cols.stencil_x2;
+    let (sxa, sxb, sxc) = (&sxa[r.clone()], &sxb[r.clone()], &sxc[r]);
     // Flags as 0/1 bytes combined with & and |, so the loop has no branch.
     let rows_ok = u8::from(rows_ok);
     for i in 0..w {
@@ -574,6 +594,7 @@ fn geometry_pass(
                 val,
                 err,
                 corners,
+                xs,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
@@ -588,11 +609,12 @@ fn geometry_pass(
             grid.resize(rows * w, 0.0);
             val.resize(w, 0.0);
             err.resize(w, 0.0);
+            centre_row_x(x_edge(0.5, w), pixel_size(w, h).0, w, xs);
             for rr in 0..rows {
                 let jj = (j0 + rr) as isize - HALO as isize;
                 let row = &mut grid[rr * w..(rr + 1) * w];
                 if jj >= 0 && (jj as usize) < h {
-                    z_row(w, h, jj as usize, row);
+                    z_row(xs, h, jj as usize, row);
                 } else {
                     row.fill(0.0);
                 }
@@ -618,6 +640,7 @@ fn geometry_pass(
                         &mut mz[span.clone()],
                     ),
                     &mut deep[span.clone()],
+                    covered[j - j0],
                 );
                 let (_, fy2, _) = row_extent(j, h);
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
@@ -786,14 +809,14 @@ fn may_cross_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
 ))]
 fn diffuse_row(
     l: Vec3,
-    cols: &Columns,
+    (xc, far2): (&[f32], &[f32]),
     (yc, fy2, half): (f32, f32, (f32, f32)),
     (cov, mx, my, mz): (&[f32], &[f32], &[f32], &[f32]),
     out: &mut [f32],
     flag: &mut [u8],
 ) {
     let w = out.len();
-    let (xc, far2) = (&cols.xc[..w], &cols.far2_f32[..w]);
+    let (xc, far2) = (&xc[..w], &far2[..w]);
     let (cov, mx, my, mz, flag) = (&cov[..w], &mx[..w], &my[..w], &mz[..w], &mut flag[..w]);
     for i in 0..w {
         out[i] = (mx[i] * l.x + my[i] * l.y + mz[i] * l.z).max(0.0);
@@ -827,13 +850,18 @@ fn diffuse_pass(
         hard.clear();
         let base = j0 * w;
         for j in j0..j1 {
-            let span = j * w..(j + 1) * w;
+            // Only the covered columns: m is 0 elsewhere, and so is D̄.
+            let (i0, i1) = geo.rows[j];
+            let span = j * w + i0..j * w + i1;
             let yc = y_edge(j as f64 + 0.5, h) as f32;
             let fy2 = row_extent(j, h).1 as f32;
-            let row = &mut out[span.start - base..span.end - base];
+            let full = &mut out[(j - j0) * w..(j - j0 + 1) * w];
+            full[..i0].fill(0.0);
+            full[i1..].fill(0.0);
+            let row = &mut full[i0..i1];
             diffuse_row(
                 l,
-                &s.cols,
+                (&s.cols.xc[i0..i1], &s.cols.far2_f32[i0..i1]),
                 (yc, fy2, half),
                 (
                     &geo.cov[span.clone()],
@@ -844,7 +872,7 @@ fn diffuse_pass(
                 row,
                 &mut s.flag,
             );
-            for (i, (v, &f)) in row.iter_mut().zip(&s.flag).enumerate() {
+            for (i, (v, &f)) in (i0..).zip(row.iter_mut().zip(&s.flag)) {
                 if f != 0 && may_cross_box(l, square(i, j, w, h)) {
                     hard.push((i, j, true));
                     *v = 0.0;
@@ -931,8 +959,8 @@ fn spec_factor(model: Model, l: Vec3, hv: &HalfVector, shininess: f32, n: Vec3) 
     if n.dot(l) > 0.0 { s } else { 0.0 }
 }
 
-/// The factor at the pixel centres x0 + k·dx of a row at height y, 0
-/// outside the disk.
+/// The factor at the pixel centres `xs` of a row at height y, 0 outside
+/// the disk.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -943,11 +971,10 @@ fn spec_row(
     l: Vec3,
     hv: &HalfVector,
     shininess: f32,
-    (x0, dx, y): (f64, f64, f32),
+    (xs, y): (&[f32], f32),
     out: &mut [f32],
 ) {
-    for (k, v) in out.iter_mut().enumerate() {
-        let x = (x0 + dx * k as f64) as f32;
+    for (v, &x) in out.iter_mut().zip(xs) {
         let r2 = x * x + y * y;
         let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
         let s = spec_factor(model, l, hv, shininess, n);
@@ -1071,16 +1098,17 @@ impl SpecPass<'_> {
                 err,
                 flag,
                 cols,
+                xs,
                 ..
             } = &mut *s;
             grid.resize(rows * gw, 0.0);
-            let x0 = x_edge(g0 as f64 + 0.5, w);
+            centre_row_x(x_edge(g0 as f64 + 0.5, w), pw, gw, xs);
             for rr in 0..rows {
                 let jj = (j0 + rr) as isize - HALO as isize;
                 let row = &mut grid[rr * gw..(rr + 1) * gw];
                 if jj >= 0 && (jj as usize) < h {
                     let y = y_edge(jj as f64 + 0.5, h) as f32;
-                    spec_row(model, l, &hv, n, (x0, pw, y), row);
+                    spec_row(model, l, &hv, n, (xs, y), row);
                 } else {
                     row.fill(0.0);
                 }
