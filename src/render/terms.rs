@@ -59,6 +59,9 @@ const HALO: usize = STENCIL_HALO;
 /// take that one.
 const MAX_PIXELS: usize = 4096 * 4096;
 
+/// The largest geometry kept as [`Terms::spare`]: a window's panel.
+const MAX_SPARE_PIXELS: usize = 2048 * 2048;
+
 /// Whether a prepared frame can be rendered from cached terms: the lab
 /// sphere (the caller checks) with directional lights only, no lobe kink
 /// and no highlight narrow enough to need locating.
@@ -133,6 +136,9 @@ pub struct TermPasses {
 #[derive(Debug, Default)]
 pub(crate) struct Terms {
     geometry: Geometry,
+    /// The geometry before the last one: the window alternates previews at
+    /// half size during a drag with full-size frames, and each keeps its own.
+    spare: Geometry,
     lights: Vec<LightTerms>,
     scratch: Vec<Mutex<Scratch>>,
     /// One-light frames for the node rules: terminator breaks only (D) and
@@ -195,6 +201,7 @@ impl Terms {
     /// Forgets every buffer's validity (buffers are kept).
     pub fn invalidate(&mut self) {
         self.geometry.key = None;
+        self.spare.key = None;
         for l in &mut self.lights {
             l.d_key = None;
             l.s_key = None;
@@ -232,6 +239,15 @@ impl Terms {
         };
         let counters = Counters::default();
         let mut passes = TermPasses::default();
+        if self.geometry.key != Some(gkey) {
+            // The other of the last two sizes comes back as it was;
+            // otherwise the older of the two is overwritten.
+            std::mem::swap(&mut self.geometry, &mut self.spare);
+            if self.spare.cov.len() > MAX_SPARE_PIXELS {
+                // Not worth 17 bytes a pixel kept idle.
+                self.spare = Geometry::default();
+            }
+        }
         if self.geometry.key != Some(gkey) {
             let bare = self.bare.as_ref().expect("prepared above");
             geometry_pass(bare, gkey.tol, &mut self.geometry, &self.scratch, &counters);
@@ -1417,9 +1433,21 @@ mod tests {
                 "{what}: the cached render differs from a fresh one"
             );
         }
-        // A new size recomputes everything; so does `invalidate`.
-        kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
+        // A new size recomputes everything; so does `invalidate`. Going
+        // back to the size before keeps its geometry (a drag's previews and
+        // full-size frames), and a third size evicts the older one.
+        let other = RenderSettings::new(200, 180);
+        kept.render_into(&s, &other, &mut film);
         assert!(kept.last_passes().geometry);
+        for (size, recomputed) in [(settings, false), (other, false)] {
+            kept.render_into(&s, &size, &mut film);
+            assert_eq!(kept.last_passes().geometry, recomputed, "{}", size.width);
+            assert_eq!(film, super::super::render(&s, &size), "{}", size.width);
+        }
+        kept.render_into(&s, &RenderSettings::new(180, 170), &mut film);
+        assert!(kept.last_passes().geometry);
+        kept.render_into(&s, &settings, &mut film);
+        assert!(kept.last_passes().geometry, "evicted by the third size");
         kept.invalidate();
         kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
         assert_eq!(kept.last_passes().specular, 2);
