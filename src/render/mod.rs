@@ -2,6 +2,7 @@
 
 mod adaptive;
 pub mod camera;
+mod clip;
 pub mod diagram;
 pub mod export;
 mod film;

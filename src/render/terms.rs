@@ -39,6 +39,7 @@
 use super::adaptive::{
     Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row, uncrossed_pixel_nodes,
 };
+use super::clip::clipped_diffuse;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
 use super::kernel::fill_rgb;
@@ -857,7 +858,12 @@ fn diffuse_pass(
     };
     let (pw, ph) = pixel_size(w, h);
     let half = ((0.5 * pw) as f32, (0.5 * ph) as f32);
+    // A crossed pixel's D̄ does not use the mean normal, so the geometry's
+    // share of the error bound is free there: the rule gets half of it.
+    let budget = 0.5 * f64::from(geo.key.map_or(0.0, |k| k.tol));
+    let l64 = l.as_dvec3().normalize();
     for_bands(d, w, h, scratch, |out, j0, j1, s| {
+        let mut clipped = 0u64;
         if s.cols.xc.len() != w {
             s.cols.fill(w);
         }
@@ -889,9 +895,24 @@ fn diffuse_pass(
                 &mut s.flag,
             );
             for (i, (v, &f)) in (i0..).zip(row.iter_mut().zip(&s.flag)) {
-                if f != 0 && may_cross_box(l, square(i, j, w, h)) {
-                    hard.push((i, j, true));
-                    *v = 0.0;
+                if f == 0 {
+                    continue;
+                }
+                let sq = square(i, j, w, h);
+                if !may_cross_box(l, sq) {
+                    continue;
+                }
+                // The clipped second-order rule where its bound is within
+                // budget, nodes elsewhere.
+                match clipped_diffuse(l64, sq) {
+                    Some((value, bound)) if bound <= budget => {
+                        *v = value as f32;
+                        clipped += 1;
+                    }
+                    _ => {
+                        hard.push((i, j, true));
+                        *v = 0.0;
+                    }
                 }
             }
         }
@@ -903,7 +924,7 @@ fn diffuse_pass(
         for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
             out[j * w + i - base] = *a as f32;
         }
-        counters.add(samples, hard.len() as u64);
+        counters.add(samples + clipped, hard.len() as u64 + clipped);
         s.hard = hard;
     });
 }

@@ -1,0 +1,253 @@
+//! The diffuse average over a pixel that a terminator crosses, in closed
+//! form: the clipped second-order rule.
+//!
+//! On the lab sphere g = N·L = a·x + b·y + c·z(x, y) with z = √(1 − x² − y²).
+//! About the pixel's centre, g = ℓ + Q + R with ℓ the linear part, Q the
+//! quadratic one (c times z's Hessian) and R the rest. The rule is
+//!
+//!   D̄ ≈ (1/A)·∫_P (ℓ + Q),  P = the pixel ∩ {ℓ ≥ 0},
+//!
+//! a polygon (the square clipped by one line), over which the integral of a
+//! quadratic is exact from the polygon's moments. It differs from
+//! (1/A)·∫ max(0, g) by at most
+//!
+//! - |R| ≤ |c|·(1/6)·(3r/z⁵)·ρ³ (the third derivatives of z along any line
+//!   are bounded by 3r/z⁵; ρ the half diagonal, r and z the farthest radius
+//!   and lowest height over the pixel), since max(0, ·) is 1-Lipschitz; and
+//! - where ℓ and ℓ + Q differ in sign: there |ℓ| ≤ |Q| ≤ δ = |c|·ρ²/(2z³),
+//!   a strip of width 2δ/|∇ℓ| and length at most 2ρ, on which the
+//!   integrand is off by at most δ: 4ρδ²/(|∇ℓ|·A) on the average.
+//!
+//! The renderer takes the rule where that bound is within its error budget
+//! and the pixel lies wholly inside the disk, and nodes elsewhere (near the
+//! rim, at coarse resolutions, where the terminator runs tangent to the
+//! view). A few dozen flops instead of about a hundred shaded nodes.
+
+use glam::DVec3;
+
+/// The rule's value (1/A)·∫ max(0, N·L) over the pixel square
+/// (x0, x1, y0, y1) and its error bound, if the square lies inside the disk.
+#[must_use]
+pub(crate) fn clipped_diffuse(
+    l: DVec3,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Option<(f64, f64)> {
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hx, hy) = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
+    let (fx, fy) = (cx.abs() + hx, cy.abs() + hy);
+    let far2 = fx * fx + fy * fy;
+    if !(far2 < 1.0 && hx > 0.0 && hy > 0.0) {
+        return None;
+    }
+    let z_min = (1.0 - far2).sqrt();
+    let z0 = (1.0 - cx * cx - cy * cy).sqrt();
+    // z's derivatives at the centre.
+    let (zx, zy) = (-cx / z0, -cy / z0);
+    let z3 = z0 * z0 * z0;
+    let (zxx, zxy, zyy) = (-(1.0 - cy * cy) / z3, -cx * cy / z3, -(1.0 - cx * cx) / z3);
+    let (a, b, c) = (l.x, l.y, l.z);
+    let g0 = a * cx + b * cy + c * z0;
+    let (gx, gy) = (a + c * zx, b + c * zy);
+
+    // The bound first: if it is not small, the caller uses nodes.
+    let rho2 = hx * hx + hy * hy;
+    let rho = rho2.sqrt();
+    let area = 4.0 * hx * hy;
+    let grad = (gx * gx + gy * gy).sqrt();
+    let z_min5 = z_min.powi(5);
+    let rest = c.abs() * 0.5 * far2.sqrt() * rho2 * rho / z_min5;
+    // Q's largest value over the square: z's Hessian at the centre has
+    // eigenvalues −1/z0 and −1/z0³.
+    let delta = 0.5 * c.abs() * rho2 / z3;
+    let strip = 4.0 * rho * delta * delta / (grad * area);
+    let bound = rest + strip;
+    if !bound.is_finite() {
+        return None;
+    }
+
+    // The square, counter-clockwise, in coordinates about the centre,
+    // clipped to ℓ ≥ 0 (Sutherland–Hodgman against one line).
+    let square = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)];
+    let lin = |(u, v): (f64, f64)| g0 + gx * u + gy * v;
+    let mut poly = [(0.0, 0.0); 5];
+    let mut n = 0;
+    for k in 0..4 {
+        let (p, q) = (square[k], square[(k + 1) % 4]);
+        let (lp, lq) = (lin(p), lin(q));
+        if lp >= 0.0 {
+            poly[n] = p;
+            n += 1;
+        }
+        if (lp >= 0.0) != (lq >= 0.0) {
+            let t = lp / (lp - lq);
+            poly[n] = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+            n += 1;
+        }
+    }
+    // The polygon's moments up to the second order (Green's theorem).
+    let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in 0..n {
+        let (xa, ya) = poly[k];
+        let (xb, yb) = poly[(k + 1) % n];
+        let cr = xa * yb - xb * ya;
+        m0 += cr;
+        mx += (xa + xb) * cr;
+        my += (ya + yb) * cr;
+        mxx += (xa * xa + xa * xb + xb * xb) * cr;
+        myy += (ya * ya + ya * yb + yb * yb) * cr;
+        mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+    }
+    let (m0, mx, my) = (m0 / 2.0, mx / 6.0, my / 6.0);
+    let (mxx, myy, mxy) = (mxx / 12.0, myy / 12.0, mxy / 24.0);
+    let integral =
+        g0 * m0 + gx * mx + gy * my + 0.5 * c * (zxx * mxx + 2.0 * zxy * mxy + zyy * myy);
+    Some(((integral / area).max(0.0), bound))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::view::{x_edge, y_edge};
+
+    /// (1/A)·∫ max(0, N·L) over the square by Gauss–Legendre rules on
+    /// pieces where it is smooth: rows split where N·L changes sign, the
+    /// height split where the terminator crosses the square's sides (there
+    /// the row integral's second derivative jumps). Independent of the rule
+    /// under test; converged to about 1e-14 here.
+    pub(super) fn reference(l: DVec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> f64 {
+        const T: [f64; 5] = [
+            -0.906_179_845_938_664,
+            -0.538_469_310_105_683,
+            0.0,
+            0.538_469_310_105_683,
+            0.906_179_845_938_664,
+        ];
+        const W: [f64; 5] = [
+            0.236_926_885_056_189,
+            0.478_628_670_499_366,
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+        ];
+        let g = |x: f64, y: f64| l.x * x + l.y * y + l.z * (1.0 - x * x - y * y).sqrt();
+        // The sign change of f on [lo, hi], if any, by bisection.
+        let root = |f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64| {
+            let up = f(lo) > 0.0;
+            if (f(hi) > 0.0) == up {
+                return None;
+            }
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if (f(mid) > 0.0) == up {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            Some(0.5 * (lo + hi))
+        };
+        let mut ys = vec![y0, y1];
+        ys.extend(root(&|y| g(x0, y), y0, y1));
+        ys.extend(root(&|y| g(x1, y), y0, y1));
+        ys.sort_by(f64::total_cmp);
+        let gl = |a: f64, b: f64, f: &dyn Fn(f64) -> f64| {
+            let sub = 4;
+            (0..sub)
+                .map(|k| {
+                    let (p, q) = (
+                        a + (b - a) * f64::from(k) / f64::from(sub),
+                        a + (b - a) * f64::from(k + 1) / f64::from(sub),
+                    );
+                    T.iter()
+                        .zip(W)
+                        .map(|(t, w)| 0.5 * (q - p) * w * f(0.5 * (p + q) + 0.5 * (q - p) * t))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+        };
+        let row = |y: f64| {
+            let mut cuts = vec![x0];
+            cuts.extend(root(&|x| g(x, y), x0, x1));
+            cuts.push(x1);
+            cuts.windows(2)
+                .map(|c| gl(c[0], c[1], &|x| g(x, y).max(0.0)))
+                .sum::<f64>()
+        };
+        let sum: f64 = ys.windows(2).map(|p| gl(p[0], p[1], &row)).sum();
+        sum / ((x1 - x0) * (y1 - y0))
+    }
+
+    /// Over terminator-crossed pixels at several sizes and lights, the rule
+    /// is within its own bound of the reference, and the bound is small
+    /// where the renderer would take it.
+    #[test]
+    fn within_its_bound_of_the_exact_average() {
+        let lights = [
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(0.8, 0.0, 0.05),
+            DVec3::new(-0.3, 0.9, -0.2),
+            DVec3::new(0.0, -1.0, 0.4),
+        ];
+        let mut checked = 0;
+        let mut tight = 0;
+        for size in [64usize, 256, 512, 1024] {
+            for l in lights.map(DVec3::normalize) {
+                for j in 0..size {
+                    for i in 0..size {
+                        let sq = (
+                            x_edge(i as f64, size),
+                            x_edge(i as f64 + 1.0, size),
+                            y_edge(j as f64 + 1.0, size),
+                            y_edge(j as f64, size),
+                        );
+                        // Pixels the terminator crosses (corner signs differ).
+                        let g = |x: f64, y: f64| {
+                            let r2 = x * x + y * y;
+                            if r2 >= 1.0 {
+                                f64::NAN
+                            } else {
+                                l.x * x + l.y * y + l.z * (1.0 - r2).sqrt()
+                            }
+                        };
+                        let s = [g(sq.0, sq.2), g(sq.1, sq.2), g(sq.0, sq.3), g(sq.1, sq.3)];
+                        if s.iter().any(|v| v.is_nan())
+                            || s.iter().all(|&v| v > 0.0)
+                            || s.iter().all(|&v| v <= 0.0)
+                        {
+                            continue;
+                        }
+                        // Every crossed pixel at 1024², a sample at the rest.
+                        if size != 1024 && (i + j) % 7 != 0 {
+                            continue;
+                        }
+                        let Some((v, bound)) = clipped_diffuse(l, sq) else {
+                            continue;
+                        };
+                        let exact = reference(l, sq);
+                        assert!(
+                            (v - exact).abs() <= bound + 1e-12,
+                            "{size}² ({i},{j}) L {l}: {v} vs {exact}, bound {bound}"
+                        );
+                        checked += 1;
+                        tight += usize::from(bound <= 1e-6);
+                    }
+                }
+            }
+        }
+        assert!(checked > 2000, "{checked}");
+        // At these sizes most crossed pixels meet a 1e-6 budget.
+        assert!(tight * 2 > checked, "{tight} of {checked}");
+    }
+
+    #[test]
+    fn squares_off_the_disk_and_degenerate_ones_are_left_to_nodes() {
+        let l = DVec3::Z;
+        assert!(clipped_diffuse(l, (0.9, 0.95, 0.4, 0.45)).is_none());
+        assert!(clipped_diffuse(l, (0.1, 0.1, 0.2, 0.3)).is_none());
+        // A light straight along the view: no terminator inside, and the
+        // rule still integrates exactly what is lit (everything).
+        let (v, bound) = clipped_diffuse(l, (0.1, 0.11, 0.2, 0.21)).expect("inside");
+        let exact = reference(l, (0.1, 0.11, 0.2, 0.21));
+        assert!((v - exact).abs() <= bound + 1e-12);
+    }
+}
