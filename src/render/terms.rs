@@ -924,7 +924,8 @@ fn diffuse_pass(
         for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
             out[j * w + i - base] = *a as f32;
         }
-        counters.add(samples + clipped, hard.len() as u64 + clipped);
+        // A clipped pixel is one closed-form evaluation, not a hard pixel.
+        counters.add(samples + clipped, hard.len() as u64);
         s.hard = hard;
     });
 }
