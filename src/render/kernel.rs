@@ -88,8 +88,14 @@ impl Batch {
 pub(crate) fn centre_xs(width: usize, xs: &mut Vec<f32>) {
     let x0 = super::view::x_edge(0.5, width);
     let dx = super::view::x_edge(1.5, width) - x0;
-    xs.clear();
-    xs.extend((0..width).map(|k| (x0 + dx * k as f64) as f32));
+    centre_row_x(x0, dx, width, xs);
+}
+
+/// The x of the pixel centres x0 + k·dx, k < n, rounded to f32 once (for
+/// every row of a band) rather than per row.
+pub(crate) fn centre_row_x(x0: f64, dx: f64, n: usize, out: &mut Vec<f32>) {
+    out.clear();
+    out.extend((0..n).map(|k| (x0 + dx * k as f64) as f32));
 }
 
 /// The lab sphere's normal z (0 off the disk) and inside mask at (x, y).

@@ -42,7 +42,7 @@ use super::adaptive::{
 use super::clip::clipped_diffuse;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
-use super::kernel::fill_rgb;
+use super::kernel::{centre_row_x, fill_rgb};
 use super::renderer::{BAND, for_bands};
 use super::view::{x_edge, y_edge};
 use crate::shade::{HalfVector, Model, blinn_phong, phong};
@@ -402,13 +402,6 @@ fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f3
     }
     err[HALO..gw - HALO].fill(0.0);
     smooth_rule_row(g, gw, rr, value, err);
-}
-
-/// The x of the pixel centres x0 + k·dx, k < n, rounded to f32 once (for
-/// every row of a band) rather than per row.
-fn centre_row_x(x0: f64, dx: f64, n: usize, out: &mut Vec<f32>) {
-    out.clear();
-    out.extend((0..n).map(|k| (x0 + dx * k as f64) as f32));
 }
 
 /// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
