@@ -109,7 +109,8 @@ struct Geometry {
     /// inside the disk, 0 elsewhere.
     deep: Vec<u8>,
     /// Per row, the columns whose squares reach into the disk: c, m and
-    /// every term are 0 outside them.
+    /// every term are 0 outside them, where the buffers are neither written
+    /// nor read (their values there are whatever was left).
     rows: Vec<(usize, usize)>,
 }
 
@@ -119,7 +120,8 @@ struct LightTerms {
     d: Vec<f32>,
     s_key: Option<SpecularKey>,
     s: Vec<f32>,
-    /// Per band of [`BAND`] rows, the columns where `s` may be non-zero.
+    /// Per band of [`BAND`] rows, the columns where `s` may be non-zero;
+    /// `s` is stored over them within each row's covered columns only.
     s_cols: Vec<(usize, usize)>,
 }
 
@@ -504,9 +506,10 @@ fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
 /// What the vectorised part of the geometry pass leaves for nodes.
 const NEEDS_NODES: u8 = 2;
 
-/// One row of the geometry pass, all but the node pixels: c, m and the
-/// stencil flag from the smooth rule; `flag` gets [`NEEDS_NODES`] where the
-/// pixel needs nodes instead (1 where the stencil is inside, else 0).
+/// One row of the geometry pass over the columns i0..i1, all but the node
+/// pixels: c, m and the stencil flag from the smooth rule; `flag` gets
+/// [`NEEDS_NODES`] where the pixel needs nodes instead (1 where the stencil
+/// is inside, else 0). Columns outside i0..i1 are not written.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -522,14 +525,6 @@ fn geometry_row(
     flag: &mut [u8],
     (i0, i1): (usize, usize),
 ) {
-    // Outside the covered columns every output is 0.
-    let w = cov.len();
-    for c in [&mut *cov, &mut *mx, &mut *my, &mut *mz] {
-        c[..i0].fill(0.0);
-        c[i1..w].fill(0.0);
-    }
-    flag[..i0].fill(0);
-    flag[i1..w].fill(0);
     let r = i0..i1;
     let w = r.len();
     let (cov, mx, my, mz, flag) = (
@@ -566,7 +561,16 @@ fn geometry_row(
     }
 }
 
-/// The geometry pass: c, m and the stencil flag of every pixel.
+/// The geometry pass: c, m and the stencil flag of every covered pixel.
+///
+/// The disk and the pixel grid are both symmetric about the image's
+/// centre lines (pixel i's centre is at −x of pixel W − 1 − i's, row j's
+/// at −y of row H − 1 − j's), and so are c, z̄ and the flag, while m's x
+/// and y change sign. Only the top-left quarter (columns < ⌈W/2⌉, rows
+/// < ⌈H/2⌉) is computed; the rest is its mirror image. The mirror of a
+/// pixel is within the same bound of the exact value as the pixel it is
+/// copied from, and the picture is symmetric to the last bit where the
+/// scene is.
 fn geometry_pass(
     bare: &Frame,
     tol: f32,
@@ -581,14 +585,17 @@ fn geometry_pass(
     }
     g.deep.resize(n, 0);
     g.rows.resize(h, (0, 0));
-    let mut bands: Vec<_> = g
-        .cov
+    let (wq, hq) = (w.div_ceil(2), h.div_ceil(2));
+    // The z grid reaches the stencil's halo beyond the quarter's columns.
+    let gw = (wq + HALO).min(w);
+    let top = hq * w;
+    let mut bands: Vec<_> = g.cov[..top]
         .chunks_mut(BAND * w)
-        .zip(g.mx.chunks_mut(BAND * w))
-        .zip(g.my.chunks_mut(BAND * w))
-        .zip(g.mz.chunks_mut(BAND * w))
-        .zip(g.deep.chunks_mut(BAND * w))
-        .zip(g.rows.chunks_mut(BAND))
+        .zip(g.mx[..top].chunks_mut(BAND * w))
+        .zip(g.my[..top].chunks_mut(BAND * w))
+        .zip(g.mz[..top].chunks_mut(BAND * w))
+        .zip(g.deep[..top].chunks_mut(BAND * w))
+        .zip(g.rows[..hq].chunks_mut(BAND))
         .map(|(((((c, x), y), z), d), r)| (c, x, y, z, d, r))
         .collect();
     bands
@@ -614,15 +621,15 @@ fn geometry_pass(
                 c.reset(w);
             }
             let j0 = band * BAND;
-            let j1 = (j0 + BAND).min(h);
+            let j1 = (j0 + BAND).min(hq);
             let rows = j1 - j0 + 2 * HALO;
-            grid.resize(rows * w, 0.0);
-            val.resize(w, 0.0);
-            err.resize(w, 0.0);
-            centre_row_x(x_edge(0.5, w), pixel_size(w, h).0, w, xs);
+            grid.resize(rows * gw, 0.0);
+            val.resize(gw, 0.0);
+            err.resize(gw, 0.0);
+            centre_row_x(x_edge(0.5, w), pixel_size(w, h).0, gw, xs);
             for rr in 0..rows {
                 let jj = (j0 + rr) as isize - HALO as isize;
-                let row = &mut grid[rr * w..(rr + 1) * w];
+                let row = &mut grid[rr * gw..(rr + 1) * gw];
                 if jj >= 0 && (jj as usize) < h {
                     z_row(xs, h, jj as usize, row);
                 } else {
@@ -632,9 +639,16 @@ fn geometry_pass(
             let mut samples = (rows * w) as u64;
             let mut hard = 0u64;
             for j in j0..j1 {
-                covered[j - j0] = cols.covered(row_extent(j, h).0);
+                // The left half's run and its mirror; computed: the left.
+                let (i0, i1) = cols.covered(row_extent(j, h).0);
+                let (run, left) = if i1 > i0 {
+                    ((i0, w - i0), (i0, (w - i0).min(wq)))
+                } else {
+                    ((i0, i0), (i0, i0))
+                };
+                covered[j - j0] = run;
                 let rr = j - j0 + HALO;
-                stencil_row(grid, w, rr, val, err);
+                stencil_row(grid, gw, rr, val, err);
                 let span = (j - j0) * w..(j - j0 + 1) * w;
                 let rows_ok = j >= HALO && j + HALO < h;
                 let yc = y_edge(j as f64 + 0.5, h) as f32;
@@ -650,7 +664,7 @@ fn geometry_pass(
                         &mut mz[span.clone()],
                     ),
                     &mut deep[span.clone()],
-                    covered[j - j0],
+                    left,
                 );
                 let (_, fy2, _) = row_extent(j, h);
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
@@ -660,7 +674,7 @@ fn geometry_pass(
                     corners.swap(0, 1);
                 }
                 let [top, bottom] = corners;
-                for i in 0..w {
+                for i in left.0..left.1 {
                     let p = span.start + i;
                     if deep[p] != NEEDS_NODES {
                         continue;
@@ -720,8 +734,46 @@ fn geometry_pass(
                         a[3] as f32,
                     );
                 }
+                // The right half: the left's mirror image.
+                let row = span.start;
+                for i in left.1..run.1 {
+                    let (p, q) = (row + i, row + w - 1 - i);
+                    (cov[p], mx[p], my[p], mz[p]) = (cov[q], -mx[q], my[q], mz[q]);
+                    deep[p] = deep[q];
+                }
             }
             counters.add(samples, hard);
+        });
+    // The bottom half: the top's mirror image.
+    let (cov, mx, my, mz, deep) = (
+        g.cov.split_at_mut(top),
+        g.mx.split_at_mut(top),
+        g.my.split_at_mut(top),
+        g.mz.split_at_mut(top),
+        g.deep.split_at_mut(top),
+    );
+    let (rows_top, rows_bottom) = g.rows.split_at_mut(hq);
+    rows_bottom
+        .par_iter_mut()
+        .zip(cov.1.par_chunks_mut(w))
+        .zip(mx.1.par_chunks_mut(w))
+        .zip(my.1.par_chunks_mut(w))
+        .zip(mz.1.par_chunks_mut(w))
+        .zip(deep.1.par_chunks_mut(w))
+        .enumerate()
+        .with_min_len(BAND)
+        .for_each(|(k, (((((run, c), x), y), z), d))| {
+            let src = h - 1 - (hq + k);
+            *run = rows_top[src];
+            let (i0, i1) = *run;
+            let from = src * w + i0..src * w + i1;
+            c[i0..i1].copy_from_slice(&cov.0[from.clone()]);
+            x[i0..i1].copy_from_slice(&mx.0[from.clone()]);
+            for (v, &u) in y[i0..i1].iter_mut().zip(&my.0[from.clone()]) {
+                *v = -u;
+            }
+            z[i0..i1].copy_from_slice(&mz.0[from.clone()]);
+            d[i0..i1].copy_from_slice(&deep.0[from]);
         });
 }
 
@@ -865,15 +917,12 @@ fn diffuse_pass(
         hard.clear();
         let base = j0 * w;
         for j in j0..j1 {
-            // Only the covered columns: m is 0 elsewhere, and so is D̄.
+            // Only the covered columns: D̄ is 0 elsewhere and not stored.
             let (i0, i1) = geo.rows[j];
             let span = j * w + i0..j * w + i1;
             let yc = y_edge(j as f64 + 0.5, h) as f32;
             let fy2 = row_extent(j, h).1 as f32;
-            let full = &mut out[(j - j0) * w..(j - j0 + 1) * w];
-            full[..i0].fill(0.0);
-            full[i1..].fill(0.0);
-            let row = &mut full[i0..i1];
+            let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
             diffuse_row(
                 l,
                 (&s.cols.xc[i0..i1], &s.cols.far2_f32[i0..i1]),
@@ -1110,7 +1159,6 @@ impl SpecPass<'_> {
         s_cols.extend((0..h.div_ceil(BAND)).map(|b| band_cols(b * BAND, ((b + 1) * BAND).min(h))));
         let s_cols = &*s_cols;
         for_bands(out, w, h, scratch, |out, j0, j1, s| {
-            out.fill(0.0);
             let Some(((px, py), r)) = reach else { return };
             let pz = f64::from(hv.h.z);
             let (c0, c1) = s_cols[j0 / BAND];
@@ -1157,18 +1205,25 @@ impl SpecPass<'_> {
                 let rr = j - j0 + HALO;
                 stencil_row(grid, gw, rr, val, err);
                 let (ny2, fy2, fyw2) = row_extent(j, h);
-                let span = j * w + c0..j * w + c1;
+                // The band's columns that the row covers: nothing outside
+                // them is read, so nothing is written there.
+                let (i0, i1) = geo.rows[j];
+                let (r0, r1) = (c0.max(i0), c1.min(i1));
+                if r0 >= r1 {
+                    continue;
+                }
+                let span = j * w + r0..j * w + r1;
                 spec_pixels(
                     l,
-                    (&cols.xc[c0..c1], &cols.far2_wide_f32[c0..c1]),
+                    (&cols.xc[r0..r1], &cols.far2_wide_f32[r0..r1]),
                     (cy as f32, fyw2 as f32, wide, self.tol),
                     (&geo.deep[span.clone()], &geo.cov[span.clone()]),
-                    (&val[c0 - g0..c1 - g0], &err[c0 - g0..c1 - g0]),
+                    (&val[r0 - g0..r1 - g0], &err[r0 - g0..r1 - g0]),
                     &mut out[span.start - base..span.end - base],
-                    &mut flag[..c1 - c0],
+                    &mut flag[..r1 - r0],
                 );
-                for i in c0..c1 {
-                    if flag[i - c0] == 0 {
+                for i in r0..r1 {
+                    if flag[i - r0] == 0 {
                         continue;
                     }
                     let p = j * w + i;
@@ -1315,12 +1370,15 @@ mod tests {
         s
     }
 
-    /// The recombination skips what is 0: outside each row's covered
-    /// columns the coverage, mean normal and every term are exactly 0, and
-    /// each S̄ is 0 outside its band's columns, at sizes odd and even.
+    /// The passes store a pixel only where some pass reads it: each row's
+    /// run of covered columns holds every pixel whose square reaches into
+    /// the disk and no other, and a render whose buffers are all NaN
+    /// beforehand (a from-scratch render reuses them) gives the very same
+    /// pixels, so nothing reads a value it did not write, inside the runs
+    /// or outside. At sizes odd and even.
     #[test]
-    fn terms_are_zero_where_the_recombination_skips_them() {
-        for (w, h) in [(160, 140), (97, 61), (64, 200)] {
+    fn passes_read_only_what_they_write() {
+        for (w, h) in [(160, 140), (97, 61), (64, 200), (121, 77)] {
             let settings = RenderSettings::new(w, h);
             let mut frame = Frame::empty();
             frame.prepare(&scene(), &settings);
@@ -1329,29 +1387,41 @@ mod tests {
             let mut film = Film::new(w, h);
             terms.render(&frame, true, &mut film);
             let g = &terms.geometry;
+            let (pw, ph) = pixel_size(w, h);
             let mut covered = 0;
             for j in 0..h {
                 let (i0, i1) = g.rows[j];
                 covered += i1 - i0;
-                for i in (0..i0).chain(i1..w) {
-                    let p = j * w + i;
-                    let all = [g.cov[p], g.mx[p], g.my[p], g.mz[p]]
-                        .into_iter()
-                        .chain(terms.lights.iter().flat_map(|t| [t.d[p], t.s[p]]));
-                    for v in all {
-                        assert_eq!(v, 0.0, "{w}×{h} ({i},{j})");
+                for i in 0..w {
+                    let (cx, cy) = (x_edge(i as f64 + 0.5, w), y_edge(j as f64 + 0.5, h));
+                    let near = |c: f64, half: f64| (c.abs() - 0.5 * half).max(0.0).powi(2);
+                    let d2 = near(cx, pw) + near(cy, ph);
+                    // (Squares that only touch the circle may go either way.)
+                    if (d2 - 1.0).abs() > 1e-12 {
+                        assert_eq!((i0..i1).contains(&i), d2 < 1.0, "{w}×{h} ({i},{j})");
                     }
-                }
-                for t in &terms.lights {
-                    let (c0, c1) = t.s_cols[j / BAND];
-                    for i in (0..c0.min(w)).chain(c1.max(c0)..w) {
-                        assert_eq!(t.s[j * w + i], 0.0, "S̄ {w}×{h} ({i},{j})");
+                    if !(i0..i1).contains(&i) {
+                        assert_eq!(film.get(i, j), frame.background, "{w}×{h} ({i},{j})");
                     }
                 }
             }
             // The skip is real: about π/4.84 of the image is covered.
             let frac = covered as f64 / (w * h) as f64;
             assert!((0.6..0.75).contains(&frac), "{w}×{h}: {frac}");
+            let g = &mut terms.geometry;
+            for v in [&mut g.cov, &mut g.mx, &mut g.my, &mut g.mz] {
+                v.fill(f32::NAN);
+            }
+            g.deep.fill(NEEDS_NODES + 1);
+            for t in &mut terms.lights {
+                t.d.fill(f32::NAN);
+                t.s.fill(f32::NAN);
+            }
+            terms.invalidate();
+            let mut again = Film::new(w, h);
+            terms.render(&frame, false, &mut again);
+            assert!(terms.last.geometry);
+            assert_eq!(again.pixels(), film.pixels(), "{w}×{h}");
         }
     }
 
