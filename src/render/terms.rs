@@ -735,12 +735,12 @@ fn geometry_pass(
                     );
                 }
                 // The right half: the left's mirror image.
-                let row = span.start;
-                for i in left.1..run.1 {
-                    let (p, q) = (row + i, row + w - 1 - i);
-                    (cov[p], mx[p], my[p], mz[p]) = (cov[q], -mx[q], my[q], mz[q]);
-                    deep[p] = deep[q];
-                }
+                let right = (left.1, run.1);
+                mirror_right(&mut cov[span.clone()], right, |v| v);
+                mirror_right(&mut mx[span.clone()], right, |v| -v);
+                mirror_right(&mut my[span.clone()], right, |v| v);
+                mirror_right(&mut mz[span.clone()], right, |v| v);
+                mirror_right(&mut deep[span.clone()], right, |v| v);
             }
             counters.add(samples, hard);
         });
@@ -775,6 +775,24 @@ fn geometry_pass(
             z[i0..i1].copy_from_slice(&mz.0[from.clone()]);
             d[i0..i1].copy_from_slice(&deep.0[from]);
         });
+}
+
+/// `row[i] = f(row[W − 1 − i])` for i in from..to, W = `row.len()`: the
+/// right half of a row from its left half (from ≥ W/2, so the columns read
+/// lie left of those written).
+#[inline]
+fn mirror_right<T: Copy>(row: &mut [T], (from, to): (usize, usize), f: impl Fn(T) -> T) {
+    let w = row.len();
+    if from >= to {
+        return;
+    }
+    let (src, dst) = row.split_at_mut(from);
+    for (d, &s) in dst[..to - from]
+        .iter_mut()
+        .zip(src[w - to..w - from].iter().rev())
+    {
+        *d = f(s);
+    }
 }
 
 /// ∫₀ˣ∫₀ʸ √(1 − u² − v²) dv du for (x, y) inside the disk (signed: odd in
@@ -936,13 +954,11 @@ fn diffuse_pass(
                 row,
                 &mut s.flag,
             );
-            for (i, (v, &f)) in (i0..).zip(row.iter_mut().zip(&s.flag)) {
-                if f == 0 {
-                    continue;
-                }
+            for_each_set(&s.flag[..i1 - i0], |k| {
+                let (i, v) = (i0 + k, &mut row[k]);
                 let sq = square(i, j, w, h);
                 if !may_cross_box(l, sq) {
-                    continue;
+                    return;
                 }
                 // The clipped second-order rule where its bound is within
                 // budget, nodes elsewhere.
@@ -956,7 +972,7 @@ fn diffuse_pass(
                         *v = 0.0;
                     }
                 }
-            }
+            });
         }
         let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
             for k in 0..f.len() {
@@ -970,6 +986,28 @@ fn diffuse_pass(
         counters.add(samples + clipped, hard.len() as u64);
         s.hard = hard;
     });
+}
+
+/// Calls `f(k)` for every k with `flag[k] != 0`, in order, passing over
+/// eight zero bytes at a time (most of a row's flags are 0).
+#[inline]
+fn for_each_set(flag: &[u8], mut f: impl FnMut(usize)) {
+    let mut words = flag.chunks_exact(8);
+    for (at, word) in (0..).step_by(8).zip(&mut words) {
+        if word.iter().fold(0, |a, &b| a | b) != 0 {
+            for (k, &b) in (at..).zip(word) {
+                if b != 0 {
+                    f(k);
+                }
+            }
+        }
+    }
+    let rest = words.remainder();
+    for (k, &b) in (flag.len() - rest.len()..).zip(rest) {
+        if b != 0 {
+            f(k);
+        }
+    }
 }
 
 /// A pixel's width and height in the image plane.
@@ -1222,10 +1260,8 @@ impl SpecPass<'_> {
                     &mut out[span.start - base..span.end - base],
                     &mut flag[..r1 - r0],
                 );
-                for i in r0..r1 {
-                    if flag[i - r0] == 0 {
-                        continue;
-                    }
+                for_each_set(&flag[..r1 - r0], |k| {
+                    let i = r0 + k;
                     let p = j * w + i;
                     let cx = x_edge(i as f64 + 0.5, w);
                     // Every normal over the pixel lies farther than the cull
@@ -1240,7 +1276,7 @@ impl SpecPass<'_> {
                     let z_hi = (1.0 - (cols.near2[i] + ny2)).max(0.0).sqrt();
                     let ez = (z_lo - pz).max(pz - z_hi).max(0.0);
                     if ex * ex + ey * ey + ez * ez > r * r {
-                        continue;
+                        return;
                     }
                     let centre = (cx as f32, cy as f32, sphere_z(cx, cy));
                     let fp = (cols.far2[i] + fy2) as f32;
@@ -1248,7 +1284,7 @@ impl SpecPass<'_> {
                     let crossed = geo.cov[p] < 1.0
                         || (may_cross(l, centre, half, fp) && may_cross_box(l, square(i, j, w, h)));
                     hard.push((i, j, crossed));
-                }
+                });
             }
             samples += integrate_hard(frame, s, &hard, |x, y, z, f| {
                 for k in 0..f.len() {
@@ -1368,6 +1404,25 @@ mod tests {
         s.material.shininess = 60.0;
         s.material.kd = 0.5;
         s
+    }
+
+    #[test]
+    fn for_each_set_visits_the_set_bytes_in_order() {
+        for len in 0..40 {
+            for seed in 0..20u32 {
+                // Sparse and dense patterns, words all zero and not.
+                let flag: Vec<u8> = (0..len)
+                    .map(|k| {
+                        u8::from((k as u32 * 7 + seed * 13) % (seed % 5 + 2) == 0)
+                            * (k as u8 % 3 + 1)
+                    })
+                    .collect();
+                let mut got = Vec::new();
+                for_each_set(&flag, |k| got.push(k));
+                let want: Vec<usize> = (0..len).filter(|&k| flag[k] != 0).collect();
+                assert_eq!(got, want, "{flag:?}");
+            }
+        }
     }
 
     /// The passes store a pixel only where some pass reads it: each row's
