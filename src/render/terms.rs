@@ -1413,7 +1413,7 @@ mod tests {
                 // Sparse and dense patterns, words all zero and not.
                 let flag: Vec<u8> = (0..len)
                     .map(|k| {
-                        u8::from((k as u32 * 7 + seed * 13) % (seed % 5 + 2) == 0)
+                        u8::from((k as u32 * 7 + seed * 13).is_multiple_of(seed % 5 + 2))
                             * (k as u8 % 3 + 1)
                     })
                     .collect();
