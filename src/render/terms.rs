@@ -55,7 +55,7 @@ use std::sync::{Mutex, PoisonError};
 const HALO: usize = STENCIL_HALO;
 
 /// The largest image the term path takes: its buffers hold about
-/// 17 + 8·lights bytes per pixel (0.7 GB at 4096² with two lights), where
+/// 8.5 + 8·lights bytes per pixel (0.4 GB at 4096² with two lights), where
 /// the general path streams bands; larger renders (slides, up to 16384²)
 /// take that one.
 const MAX_PIXELS: usize = 4096 * 4096;
@@ -112,6 +112,22 @@ struct Geometry {
     /// every term are 0 outside them, where the buffers are neither written
     /// nor read (their values there are whatever was left).
     rows: Vec<(usize, usize)>,
+}
+
+impl Geometry {
+    /// Where row j of a w-wide image is stored, and the sign its m_y takes:
+    /// the rows below the middle (j ≥ ⌈H/2⌉) are not stored but read from
+    /// their mirror image H − 1 − j, which has the same c, z̄ and flag and
+    /// the opposite m_y.
+    #[inline]
+    fn stored_row(&self, j: usize, w: usize) -> (usize, f32) {
+        let h = self.rows.len();
+        if j < h.div_ceil(2) {
+            (j * w, 1.0)
+        } else {
+            ((h - 1 - j) * w, -1.0)
+        }
+    }
 }
 
 #[derive(Debug, Default)]
@@ -247,7 +263,7 @@ impl Terms {
             // otherwise the older of the two is overwritten.
             std::mem::swap(&mut self.geometry, &mut self.spare);
             if self.spare.cov.len() > MAX_SPARE_PIXELS {
-                // Not worth 17 bytes a pixel kept idle.
+                // Not worth 8.5 bytes a pixel kept idle.
                 self.spare = Geometry::default();
             }
         }
@@ -567,7 +583,9 @@ fn geometry_row(
 /// centre lines (pixel i's centre is at −x of pixel W − 1 − i's, row j's
 /// at −y of row H − 1 − j's), and so are c, z̄ and the flag, while m's x
 /// and y change sign. Only the top-left quarter (columns < ⌈W/2⌉, rows
-/// < ⌈H/2⌉) is computed; the rest is its mirror image. The mirror of a
+/// < ⌈H/2⌉) is computed; the rest is its mirror image: the top right is
+/// stored, the bottom half is read from the top (see
+/// [`Geometry::stored_row`]). The mirror of a
 /// pixel is within the same bound of the exact value as the pixel it is
 /// copied from, and the picture is symmetric to the last bit where the
 /// scene is.
@@ -579,22 +597,22 @@ fn geometry_pass(
     counters: &Counters,
 ) {
     let (w, h) = (bare.width, bare.height);
-    let n = w * h;
+    let (wq, hq) = (w.div_ceil(2), h.div_ceil(2));
+    let n = hq * w;
     for v in [&mut g.cov, &mut g.mx, &mut g.my, &mut g.mz] {
         v.resize(n, 0.0);
     }
     g.deep.resize(n, 0);
     g.rows.resize(h, (0, 0));
-    let (wq, hq) = (w.div_ceil(2), h.div_ceil(2));
     // The z grid reaches the stencil's halo beyond the quarter's columns.
     let gw = (wq + HALO).min(w);
-    let top = hq * w;
-    let mut bands: Vec<_> = g.cov[..top]
+    let mut bands: Vec<_> = g
+        .cov
         .chunks_mut(BAND * w)
-        .zip(g.mx[..top].chunks_mut(BAND * w))
-        .zip(g.my[..top].chunks_mut(BAND * w))
-        .zip(g.mz[..top].chunks_mut(BAND * w))
-        .zip(g.deep[..top].chunks_mut(BAND * w))
+        .zip(g.mx.chunks_mut(BAND * w))
+        .zip(g.my.chunks_mut(BAND * w))
+        .zip(g.mz.chunks_mut(BAND * w))
+        .zip(g.deep.chunks_mut(BAND * w))
         .zip(g.rows[..hq].chunks_mut(BAND))
         .map(|(((((c, x), y), z), d), r)| (c, x, y, z, d, r))
         .collect();
@@ -744,37 +762,10 @@ fn geometry_pass(
             }
             counters.add(samples, hard);
         });
-    // The bottom half: the top's mirror image.
-    let (cov, mx, my, mz, deep) = (
-        g.cov.split_at_mut(top),
-        g.mx.split_at_mut(top),
-        g.my.split_at_mut(top),
-        g.mz.split_at_mut(top),
-        g.deep.split_at_mut(top),
-    );
-    let (rows_top, rows_bottom) = g.rows.split_at_mut(hq);
-    rows_bottom
-        .par_iter_mut()
-        .zip(cov.1.par_chunks_mut(w))
-        .zip(mx.1.par_chunks_mut(w))
-        .zip(my.1.par_chunks_mut(w))
-        .zip(mz.1.par_chunks_mut(w))
-        .zip(deep.1.par_chunks_mut(w))
-        .enumerate()
-        .with_min_len(BAND)
-        .for_each(|(k, (((((run, c), x), y), z), d))| {
-            let src = h - 1 - (hq + k);
-            *run = rows_top[src];
-            let (i0, i1) = *run;
-            let from = src * w + i0..src * w + i1;
-            c[i0..i1].copy_from_slice(&cov.0[from.clone()]);
-            x[i0..i1].copy_from_slice(&mx.0[from.clone()]);
-            for (v, &u) in y[i0..i1].iter_mut().zip(&my.0[from.clone()]) {
-                *v = -u;
-            }
-            z[i0..i1].copy_from_slice(&mz.0[from.clone()]);
-            d[i0..i1].copy_from_slice(&deep.0[from]);
-        });
+    // The bottom half is the top's mirror image, read from there.
+    for j in hq..h {
+        g.rows[j] = g.rows[h - 1 - j];
+    }
 }
 
 /// `row[i] = f(row[W − 1 − i])` for i in from..to, W = `row.len()`: the
@@ -882,13 +873,15 @@ fn may_cross_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
 
 /// One row of the diffuse pass: max(0, m·L) everywhere, and `flag` set
 /// where the terminator may cross the covered pixel (those get nodes).
+/// `lm` is L as the stored m sees it (L with y negated for a row read
+/// from its mirror image).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
 fn diffuse_row(
-    l: Vec3,
+    (l, lm): (Vec3, Vec3),
     (xc, far2): (&[f32], &[f32]),
     (yc, fy2, half): (f32, f32, (f32, f32)),
     (cov, mx, my, mz): (&[f32], &[f32], &[f32], &[f32]),
@@ -899,7 +892,7 @@ fn diffuse_row(
     let (xc, far2) = (&xc[..w], &far2[..w]);
     let (cov, mx, my, mz, flag) = (&cov[..w], &mx[..w], &my[..w], &mz[..w], &mut flag[..w]);
     for i in 0..w {
-        out[i] = (mx[i] * l.x + my[i] * l.y + mz[i] * l.z).max(0.0);
+        out[i] = (mx[i] * lm.x + my[i] * lm.y + mz[i] * lm.z).max(0.0);
         let x = xc[i];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
         flag[i] = u8::from(cov[i] > 0.0 && may_cross(l, (x, yc, cz), half, far2[i] + fy2));
@@ -937,12 +930,13 @@ fn diffuse_pass(
         for j in j0..j1 {
             // Only the covered columns: D̄ is 0 elsewhere and not stored.
             let (i0, i1) = geo.rows[j];
-            let span = j * w + i0..j * w + i1;
+            let (at, sy) = geo.stored_row(j, w);
+            let span = at + i0..at + i1;
             let yc = y_edge(j as f64 + 0.5, h) as f32;
             let fy2 = row_extent(j, h).1 as f32;
             let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
             diffuse_row(
-                l,
+                (l, Vec3::new(l.x, sy * l.y, l.z)),
                 (&s.cols.xc[i0..i1], &s.cols.far2_f32[i0..i1]),
                 (yc, fy2, half),
                 (
@@ -1250,19 +1244,20 @@ impl SpecPass<'_> {
                 if r0 >= r1 {
                     continue;
                 }
-                let span = j * w + r0..j * w + r1;
+                let at = geo.stored_row(j, w).0;
+                let span = at + r0..at + r1;
                 spec_pixels(
                     l,
                     (&cols.xc[r0..r1], &cols.far2_wide_f32[r0..r1]),
                     (cy as f32, fyw2 as f32, wide, self.tol),
                     (&geo.deep[span.clone()], &geo.cov[span.clone()]),
                     (&val[r0 - g0..r1 - g0], &err[r0 - g0..r1 - g0]),
-                    &mut out[span.start - base..span.end - base],
+                    &mut out[j * w + r0 - base..j * w + r1 - base],
                     &mut flag[..r1 - r0],
                 );
                 for_each_set(&flag[..r1 - r0], |k| {
                     let i = r0 + k;
-                    let p = j * w + i;
+                    let p = at + i;
                     let cx = x_edge(i as f64 + 0.5, w);
                     // Every normal over the pixel lies farther than the cull
                     // radius from the peak normal H, in 3-D: the lobe bounds
@@ -1319,7 +1314,7 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
                     let (c0, c1) = t.s_cols.get(band).copied().unwrap_or((0, w));
                     (c0.clamp(i0, i1), c1.clamp(i0, i1))
                 };
-                let at = (j * w, i0);
+                let at = (j * w, geo.stored_row(j, w).0, i0);
                 recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
             }
         });
@@ -1328,8 +1323,10 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 /// Pixels per channel-major chunk of the recombination.
 const RECOMBINE_CHUNK: usize = 256;
 
-/// Recombines the pixels `out` of one row from pixel index `at`, column
-/// `i0`, on; `spec(t)` is the column range where light t's S̄ is added.
+/// Recombines the pixels `out` of one row from column `i0` on, the row
+/// starting at index `row_start` in the term buffers and `geo_start` in
+/// the geometry's; `spec(t)` is the column range where light t's S̄ is
+/// added.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1340,7 +1337,7 @@ fn recombine_span(
     geo: &Geometry,
     lights: &[LightTerms],
     spec: &dyn Fn(&LightTerms) -> (usize, usize),
-    (row_start, i0): (usize, usize),
+    (row_start, geo_start, i0): (usize, usize, usize),
     acc: &mut [[f32; RECOMBINE_CHUNK]; 3],
     out: &mut [[f32; 3]],
 ) {
@@ -1352,7 +1349,7 @@ fn recombine_span(
         let n = out.len();
         // This chunk's columns, and where they sit in the buffers.
         let (col0, col1) = (i0 + c0, i0 + c0 + n);
-        let at = row_start + col0;
+        let at = geo_start + col0;
         let cov = &geo.cov[at..at + n];
         for (k, acc) in acc.iter_mut().enumerate() {
             let (bgk, ak) = (bg[k], a[k]);
