@@ -845,7 +845,8 @@ const CAP_ROUNDING: f64 = 1e-15;
 fn may_cross(a: Vec3, (cx, cy, cz): (f32, f32, f32), (hx, hy): (f32, f32), far2: f32) -> bool {
     let cz = cz.max(1e-12);
     let g = a.x * cx + a.y * cy + a.z * cz;
-    let (gx, gy) = (a.x - a.z * cx / cz, a.y - a.z * cy / cz);
+    let t = a.z / cz;
+    let (gx, gy) = (a.x - t * cx, a.y - t * cy);
     let z_min2 = (1.0 - far2).max(1e-30);
     let curvature = 0.5 * a.z.abs() * (hx * hx + hy * hy) / (z_min2 * z_min2.sqrt());
     let reach = (gx.abs() * hx + gy.abs() * hy + curvature) * 1.001 + 4e-6;
