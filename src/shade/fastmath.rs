@@ -128,6 +128,12 @@ mod tests {
             let d = (10f64.powf(-12.0 + 12.0 * t)).min(1.0 - 1e-6) as f32;
             worst = worst.max(rel(ln_1m(d), (-f64::from(d)).ln_1p()));
         }
+        // And evenly spaced over [0, 1), where 1 − d rounds (d < ½) and
+        // where it is exact.
+        for i in 0..200_000 {
+            let d = (i as f64 / 200_000.0 + 1.3e-6) as f32;
+            worst = worst.max(rel(ln_1m(d), (-f64::from(d)).ln_1p()));
+        }
         assert!(worst < 3.0e-7, "worst relative error {worst:e}");
         assert_eq!(ln_1m(0.0), 0.0);
     }
