@@ -1316,9 +1316,102 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
                     (c0.clamp(i0, i1), c1.clamp(i0, i1))
                 };
                 let at = (j * w, geo.stored_row(j, w).0, i0);
-                recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
+                if let ([fl], [t]) = (&frame.lights[..], lights) {
+                    recombine_one(frame, fl, geo, t, spec(t), at, &mut row[i0..i1]);
+                } else {
+                    recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
+                }
             }
         });
+}
+
+/// [`recombine_span`] for one light, the common case: each pixel's three
+/// channels straight from c, D̄ and S̄ into the film, with no channel-major
+/// staging. The sums are formed in the same order, so the bits are the
+/// same.
+fn recombine_one(
+    frame: &Frame,
+    fl: &FrameLight,
+    geo: &Geometry,
+    t: &LightTerms,
+    (s0, s1): (usize, usize),
+    (row_start, geo_start, i0): (usize, usize, usize),
+    out: &mut [[f32; 3]],
+) {
+    let n = out.len();
+    let cov = &geo.cov[geo_start + i0..geo_start + i0 + n];
+    let d = if fl.diffuse {
+        &t.d[row_start + i0..row_start + i0 + n]
+    } else {
+        &[]
+    };
+    // The columns where S̄ is added, relative to i0 (empty if none).
+    let (k0, k1) = if fl.specular && s0 < s1 {
+        (s0 - i0, s1 - i0)
+    } else {
+        (0, 0)
+    };
+    let s = if k0 < k1 {
+        &t.s[row_start + i0 + k0..row_start + i0 + k1]
+    } else {
+        &[]
+    };
+    let base = (frame.background, frame.ambient);
+    let (kd, ks) = (fl.kd, fl.ks);
+    let cd = |r: std::ops::Range<usize>| (&cov[r.clone()], if d.is_empty() { d } else { &d[r] });
+    let (c, dd) = cd(0..k0);
+    recombine_run(base, (kd, ks), (c, dd, &[]), &mut out[..k0]);
+    let (c, dd) = cd(k0..k1);
+    recombine_run(base, (kd, ks), (c, dd, s), &mut out[k0..k1]);
+    let (c, dd) = cd(k1..n);
+    recombine_run(base, (kd, ks), (c, dd, &[]), &mut out[k1..]);
+}
+
+/// One light's pixels: bg + c·(A − bg), plus kd ⊙ D̄ if `d` is not empty,
+/// plus ks ⊙ S̄ if `s` is not empty (each as long as `out` otherwise).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn recombine_run(
+    (bg, a): ([f32; 3], [f32; 3]),
+    (kd, ks): ([f32; 3], [f32; 3]),
+    (cov, d, s): (&[f32], &[f32], &[f32]),
+    out: &mut [[f32; 3]],
+) {
+    let n = out.len().min(cov.len());
+    let (out, cov) = (&mut out[..n], &cov[..n]);
+    let ab = [a[0] - bg[0], a[1] - bg[1], a[2] - bg[2]];
+    let base = |c: f32| [bg[0] + c * ab[0], bg[1] + c * ab[1], bg[2] + c * ab[2]];
+    match (d.len() >= n, s.len() >= n) {
+        (true, true) => {
+            let (d, s) = (&d[..n], &s[..n]);
+            for k in 0..n {
+                let b = base(cov[k]);
+                out[k] = std::array::from_fn(|q| (b[q] + kd[q] * d[k]) + ks[q] * s[k]);
+            }
+        }
+        (true, false) => {
+            let d = &d[..n];
+            for k in 0..n {
+                let b = base(cov[k]);
+                out[k] = std::array::from_fn(|q| b[q] + kd[q] * d[k]);
+            }
+        }
+        (false, true) => {
+            let s = &s[..n];
+            for k in 0..n {
+                let b = base(cov[k]);
+                out[k] = std::array::from_fn(|q| b[q] + ks[q] * s[k]);
+            }
+        }
+        (false, false) => {
+            for k in 0..n {
+                out[k] = base(cov[k]);
+            }
+        }
+    }
 }
 
 /// Pixels per channel-major chunk of the recombination.
@@ -1402,6 +1495,53 @@ mod tests {
         s.material.shininess = 60.0;
         s.material.kd = 0.5;
         s
+    }
+
+    /// The one-light recombination gives the general one's bits, with the
+    /// diffuse and specular terms each on and off.
+    #[test]
+    fn one_light_recombination_equals_the_general_one() {
+        let (w, h) = (150, 130);
+        let settings = RenderSettings::new(w, h);
+        for (kd, ks) in [(0.5, 0.4), (0.0, 0.4), (0.5, 0.0)] {
+            let mut sc = scene();
+            sc.lights.truncate(1);
+            sc.background = Vec3::new(0.1, 0.2, 0.3);
+            sc.material.kd = kd;
+            sc.material.ks = ks;
+            let mut frame = Frame::empty();
+            frame.prepare(&sc, &settings);
+            assert!(covers(&frame));
+            let mut terms = Terms::default();
+            let mut film = Film::new(w, h);
+            terms.render(&frame, true, &mut film);
+            let (geo, lights) = (&terms.geometry, &terms.lights);
+            let mut acc = [[0.0f32; RECOMBINE_CHUNK]; 3];
+            let mut general = vec![[0.0f32; 3]; w];
+            let mut nonzero = 0;
+            for j in 0..h {
+                let (i0, i1) = geo.rows[j];
+                let spec = |t: &LightTerms| {
+                    let (c0, c1) = t.s_cols.get(j / BAND).copied().unwrap_or((0, w));
+                    (c0.clamp(i0, i1), c1.clamp(i0, i1))
+                };
+                let at = (j * w, geo.stored_row(j, w).0, i0);
+                recombine_span(
+                    &frame,
+                    geo,
+                    lights,
+                    &spec,
+                    at,
+                    &mut acc,
+                    &mut general[i0..i1],
+                );
+                for (i, &g) in (i0..i1).zip(&general[i0..i1]) {
+                    assert_eq!(film.get(i, j), g, "kd {kd} ks {ks} ({i},{j})");
+                    nonzero += usize::from(g != frame.background);
+                }
+            }
+            assert!(nonzero > w * h / 2, "the sphere is there");
+        }
     }
 
     #[test]
