@@ -585,10 +585,9 @@ fn geometry_row(
 /// and y change sign. Only the top-left quarter (columns < ⌈W/2⌉, rows
 /// < ⌈H/2⌉) is computed; the rest is its mirror image: the top right is
 /// stored, the bottom half is read from the top (see
-/// [`Geometry::stored_row`]). The mirror of a
-/// pixel is within the same bound of the exact value as the pixel it is
-/// copied from, and the picture is symmetric to the last bit where the
-/// scene is.
+/// [`Geometry::stored_row`]). The mirror of a pixel is within the same
+/// bound of the exact value as the pixel it is copied from, and the
+/// geometry is symmetric to the last bit.
 fn geometry_pass(
     bare: &Frame,
     tol: f32,
@@ -654,7 +653,7 @@ fn geometry_pass(
                     row.fill(0.0);
                 }
             }
-            let mut samples = (rows * w) as u64;
+            let mut samples = (rows * gw) as u64;
             let mut hard = 0u64;
             for j in j0..j1 {
                 // The left half's run and its mirror; computed: the left.
