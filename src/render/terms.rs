@@ -656,8 +656,10 @@ fn geometry_pass(
             let mut samples = (rows * gw) as u64;
             let mut hard = 0u64;
             for j in j0..j1 {
+                let (ny2, fy2, _) = row_extent(j, h);
+                let sy2 = stencil_y2(j, h);
                 // The left half's run and its mirror; computed: the left.
-                let (i0, i1) = cols.covered(row_extent(j, h).0);
+                let (i0, i1) = cols.covered(ny2);
                 let (run, left) = if i1 > i0 {
                     ((i0, w - i0), (i0, (w - i0).min(wq)))
                 } else {
@@ -671,7 +673,7 @@ fn geometry_pass(
                 let yc = y_edge(j as f64 + 0.5, h) as f32;
                 geometry_row(
                     cols,
-                    (row_extent(j, h).0, stencil_y2(j, h)),
+                    (ny2, sy2),
                     (yc, rows_ok, tol),
                     (val, err),
                     (
@@ -683,7 +685,6 @@ fn geometry_pass(
                     &mut deep[span.clone()],
                     left,
                 );
-                let (_, fy2, _) = row_extent(j, h);
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
                 let area = pixel_size(w, h).0 * (y1 - y0);
                 // This row's bottom edge is the next row's top edge.
@@ -697,12 +698,8 @@ fn geometry_pass(
                         continue;
                     }
                     let rim = cols.far2[i] + fy2 >= 1.0;
-                    let deep_stencil = j >= HALO
-                        && j + HALO < h
-                        && stencil_inside(
-                            cols.stencil_x2.each_ref().map(|v| v[i]),
-                            stencil_y2(j, h),
-                        );
+                    let deep_stencil =
+                        rows_ok && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
                     deep[p] = u8::from(deep_stencil);
                     hard += 1;
                     if CAP_ROUNDING / area <= f64::from(tol) {
