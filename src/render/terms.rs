@@ -766,7 +766,9 @@ fn geometry_pass(
 
 /// `row[i] = f(row[W − 1 − i])` for i in from..to, W = `row.len()`: the
 /// right half of a row from its left half (from ≥ W/2, so the columns read
-/// lie left of those written).
+/// lie left of those written). Eight at a time, each block of eight
+/// reversed as a fixed-size array, which the compiler turns into shuffles
+/// (a reversed iterator it leaves scalar).
 #[inline]
 fn mirror_right<T: Copy>(row: &mut [T], (from, to): (usize, usize), f: impl Fn(T) -> T) {
     let w = row.len();
@@ -774,9 +776,22 @@ fn mirror_right<T: Copy>(row: &mut [T], (from, to): (usize, usize), f: impl Fn(T
         return;
     }
     let (src, dst) = row.split_at_mut(from);
-    for (d, &s) in dst[..to - from]
+    let (dst, src) = (&mut dst[..to - from], &src[w - to..w - from]);
+    // dst[k] = f(src[n − 1 − k]): dst's blocks from the front meet src's
+    // from the back.
+    let mut d8 = dst.chunks_exact_mut(8);
+    let mut s8 = src.rchunks_exact(8);
+    for (d, s) in (&mut d8).zip(&mut s8) {
+        let s: &[T; 8] = s.try_into().expect("eight");
+        let d: &mut [T; 8] = d.try_into().expect("eight");
+        for k in 0..8 {
+            d[k] = f(s[7 - k]);
+        }
+    }
+    for (d, &s) in d8
+        .into_remainder()
         .iter_mut()
-        .zip(src[w - to..w - from].iter().rev())
+        .zip(s8.remainder().iter().rev())
     {
         *d = f(s);
     }
@@ -1537,6 +1552,25 @@ mod tests {
                 }
             }
             assert!(nonzero > w * h / 2, "the sphere is there");
+        }
+    }
+
+    #[test]
+    fn mirror_right_reflects_the_left_half_and_nothing_else() {
+        // Lengths around the block of eight, runs starting at and past the
+        // middle, ending at and before the end.
+        for w in 0..42usize {
+            for from in w.div_ceil(2)..=w {
+                for to in from..=w {
+                    let mut row: Vec<i32> = (0..w as i32).map(|k| 100 + k).collect();
+                    let mut want = row.clone();
+                    for i in from..to {
+                        want[i] = -want[w - 1 - i];
+                    }
+                    mirror_right(&mut row, (from, to), |v| -v);
+                    assert_eq!(row, want, "w {w} from {from} to {to}");
+                }
+            }
         }
     }
 
