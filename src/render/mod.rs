@@ -18,6 +18,7 @@ mod renderer;
 mod scene;
 mod settings;
 pub mod slides;
+mod terminator;
 mod terms;
 pub mod texture;
 mod toolbox;

@@ -19,6 +19,8 @@
 //! - D̄_l (geometry and L_l): where the terminator does not cross the pixel,
 //!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
 //!   diffuse term costs a dot product per pixel; crossed pixels get nodes.
+//!   The crossing test itself runs only in the blocks of pixels that the
+//!   terminator comes near (`terminator`), a few per row.
 //! - S̄_l (geometry, L_l, the model and the exponent): evaluated only where
 //!   the lobe can exceed a hundredth of the error bound (the analytic cull
 //!   radius about the peak normal H, tested per pixel in 3-D: near the rim
@@ -44,6 +46,7 @@ use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
 use super::kernel::{centre_row_x, fill_rgb};
 use super::renderer::{BAND, for_bands};
+use super::terminator::TerminatorMask;
 use super::view::{x_edge, y_edge};
 use crate::shade::{HalfVector, Model, blinn_phong, phong};
 use glam::Vec3;
@@ -53,6 +56,10 @@ use std::sync::{Mutex, PoisonError};
 
 /// Pixel centres beyond a pixel that the smooth-pixel rule reads.
 const HALO: usize = STENCIL_HALO;
+
+/// How far beyond a pixel the terminator mask looks: the specular pass
+/// tests the pixel's square widened by the stencil's halo.
+const MASK_REACH: u32 = HALO as u32;
 
 /// The largest image the term path takes: its buffers hold about
 /// 8.5 + 8·lights bytes per pixel (0.4 GB at 4096² with two lights), where
@@ -139,6 +146,8 @@ struct LightTerms {
     /// Per band of [`BAND`] rows, the columns where `s` may be non-zero;
     /// `s` is stored over them within each row's covered columns only.
     s_cols: Vec<(usize, usize)>,
+    /// Where the terminator comes near (for the image size and L).
+    mask: TerminatorMask,
 }
 
 /// Which passes the last render ran: for tests and benchmarks.
@@ -224,6 +233,7 @@ impl Terms {
         for l in &mut self.lights {
             l.d_key = None;
             l.s_key = None;
+            l.mask.forget();
         }
     }
 
@@ -285,9 +295,10 @@ impl Terms {
                 let key = DiffuseKey { geometry: gkey, l };
                 if terms.d_key != Some(key) {
                     terms.d.resize(n, 0.0);
+                    terms.mask.build(l, (w, h), MASK_REACH);
                     diffuse_pass(
                         d_frame,
-                        &self.geometry,
+                        (&self.geometry, &terms.mask),
                         &mut terms.d,
                         &self.scratch,
                         &counters,
@@ -313,8 +324,9 @@ impl Terms {
                         shininess: frame.shininess,
                         tol,
                     };
+                    terms.mask.build(l, (w, h), MASK_REACH);
                     spec.run(
-                        &self.geometry,
+                        (&self.geometry, &terms.mask),
                         (&mut terms.s, &mut terms.s_cols),
                         &self.scratch,
                         &counters,
@@ -883,39 +895,50 @@ fn may_cross_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
     gx.start() + gy.start() + gz.start() <= slack && gx.end() + gy.end() + gz.end() >= -slack
 }
 
-/// One row of the diffuse pass: max(0, m·L) everywhere, and `flag` set
-/// where the terminator may cross the covered pixel (those get nodes).
-/// `lm` is L as the stored m sees it (L with y negated for a row read
-/// from its mirror image).
+/// One row of the diffuse pass: max(0, m·L). `lm` is L as the stored m
+/// sees it (L with y negated for a row read from its mirror image).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn diffuse_row(
-    (l, lm): (Vec3, Vec3),
-    (xc, far2): (&[f32], &[f32]),
-    (yc, fy2, half): (f32, f32, (f32, f32)),
-    (cov, mx, my, mz): (&[f32], &[f32], &[f32], &[f32]),
-    out: &mut [f32],
-    flag: &mut [u8],
-) {
+fn diffuse_row(lm: Vec3, (mx, my, mz): (&[f32], &[f32], &[f32]), out: &mut [f32]) {
     let w = out.len();
-    let (xc, far2) = (&xc[..w], &far2[..w]);
-    let (cov, mx, my, mz, flag) = (&cov[..w], &mx[..w], &my[..w], &mz[..w], &mut flag[..w]);
+    let (mx, my, mz) = (&mx[..w], &my[..w], &mz[..w]);
     for i in 0..w {
         out[i] = (mx[i] * lm.x + my[i] * lm.y + mz[i] * lm.z).max(0.0);
+    }
+}
+
+/// `flag` set where the plane a·N = 0 may cross the covered pixel of the
+/// row's run at centres `xc` (see [`may_cross`]).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn crossing_row(
+    a: Vec3,
+    (xc, far2): (&[f32], &[f32]),
+    (yc, fy2, half): (f32, f32, (f32, f32)),
+    cov: &[f32],
+    flag: &mut [u8],
+) {
+    let w = flag.len();
+    let (xc, far2, cov) = (&xc[..w], &far2[..w], &cov[..w]);
+    for i in 0..w {
         let x = xc[i];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
-        flag[i] = u8::from(cov[i] > 0.0 && may_cross(l, (x, yc, cz), half, far2[i] + fy2));
+        flag[i] = u8::from(cov[i] > 0.0 && may_cross(a, (x, yc, cz), half, far2[i] + fy2));
     }
 }
 
 /// The diffuse pass of one light: D̄ = max(0, m·L) where the terminator
-/// does not cross the pixel, nodes where it does.
+/// does not cross the pixel, nodes where it does; `mask` says where it
+/// may.
 fn diffuse_pass(
     frame: &Frame,
-    geo: &Geometry,
+    (geo, mask): (&Geometry, &TerminatorMask),
     d: &mut [f32],
     scratch: &[Mutex<Scratch>],
     counters: &Counters,
@@ -948,36 +971,42 @@ fn diffuse_pass(
             let fy2 = row_extent(j, h).1 as f32;
             let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
             diffuse_row(
-                (l, Vec3::new(l.x, sy * l.y, l.z)),
-                (&s.cols.xc[i0..i1], &s.cols.far2_f32[i0..i1]),
-                (yc, fy2, half),
-                (
-                    &geo.cov[span.clone()],
-                    &geo.mx[span.clone()],
-                    &geo.my[span.clone()],
-                    &geo.mz[span.clone()],
-                ),
+                Vec3::new(l.x, sy * l.y, l.z),
+                (&geo.mx[span.clone()], &geo.my[span.clone()], &geo.mz[span]),
                 row,
-                &mut s.flag,
             );
-            for_each_set(&s.flag[..i1 - i0], |k| {
-                let (i, v) = (i0 + k, &mut row[k]);
-                let sq = square(i, j, w, h);
-                if !may_cross_box(l, sq) {
+            // The crossing test only where the terminator comes near.
+            mask.runs(j, (i0, i1), |a, b, near| {
+                if !near {
                     return;
                 }
-                // The clipped second-order rule where its bound is within
-                // budget, nodes elsewhere.
-                match clipped_diffuse(l64, sq) {
-                    Some((value, bound)) if bound <= budget => {
-                        *v = value as f32;
-                        clipped += 1;
+                let flag = &mut s.flag[..b - a];
+                crossing_row(
+                    l,
+                    (&s.cols.xc[a..b], &s.cols.far2_f32[a..b]),
+                    (yc, fy2, half),
+                    &geo.cov[at + a..at + b],
+                    flag,
+                );
+                for_each_set(flag, |k| {
+                    let (i, v) = (a + k, &mut row[a + k - i0]);
+                    let sq = square(i, j, w, h);
+                    if !may_cross_box(l, sq) {
+                        return;
                     }
-                    _ => {
-                        hard.push((i, j, true));
-                        *v = 0.0;
+                    // The clipped second-order rule where its bound is
+                    // within budget, nodes elsewhere.
+                    match clipped_diffuse(l64, sq) {
+                        Some((value, bound)) if bound <= budget => {
+                            *v = value as f32;
+                            clipped += 1;
+                        }
+                        _ => {
+                            hard.push((i, j, true));
+                            *v = 0.0;
+                        }
                     }
-                }
+                });
             });
         }
         let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
@@ -1106,9 +1135,11 @@ fn spec_row(
     }
 }
 
-/// One row of the specular pass over the pixel columns of the cull range:
+/// One row of the specular pass over pixel columns of the cull range:
 /// the smooth rule's value where the pixel's stencil is clean and its
-/// estimate small, else 0 with `flag` set if the pixel is covered.
+/// estimate small, else 0 with `flag` set if the pixel is covered. `near`:
+/// whether the terminator may come near the run (its stencils are tested
+/// for a crossing only then).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1120,8 +1151,8 @@ fn spec_pixels(
     (yc, fyw2, wide, tol): (f32, f32, (f32, f32), f32),
     (deep, cov): (&[u8], &[f32]),
     (val, err): (&[f32], &[f32]),
-    out: &mut [f32],
-    flag: &mut [u8],
+    (out, flag): (&mut [f32], &mut [u8]),
+    near: bool,
 ) {
     let n = out.len();
     let (xc, far2w, deep, cov, val, err, flag) = (
@@ -1133,6 +1164,14 @@ fn spec_pixels(
         &err[..n],
         &mut flag[..n],
     );
+    if !near {
+        for k in 0..n {
+            let clean = deep[k] == 1 && err[k] <= tol;
+            out[k] = if clean { val[k] } else { 0.0 };
+            flag[k] = u8::from(!clean && cov[k] > 0.0);
+        }
+        return;
+    }
     for k in 0..n {
         let x = xc[k];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
@@ -1146,7 +1185,7 @@ fn spec_pixels(
 impl SpecPass<'_> {
     fn run(
         &self,
-        geo: &Geometry,
+        (geo, mask): (&Geometry, &TerminatorMask),
         (out, s_cols): (&mut [f32], &mut Vec<(usize, usize)>),
         scratch: &[Mutex<Scratch>],
         counters: &Counters,
@@ -1257,16 +1296,20 @@ impl SpecPass<'_> {
                     continue;
                 }
                 let at = geo.stored_row(j, w).0;
-                let span = at + r0..at + r1;
-                spec_pixels(
-                    l,
-                    (&cols.xc[r0..r1], &cols.far2_wide_f32[r0..r1]),
-                    (cy as f32, fyw2 as f32, wide, self.tol),
-                    (&geo.deep[span.clone()], &geo.cov[span.clone()]),
-                    (&val[r0 - g0..r1 - g0], &err[r0 - g0..r1 - g0]),
-                    &mut out[j * w + r0 - base..j * w + r1 - base],
-                    &mut flag[..r1 - r0],
-                );
+                mask.runs(j, (r0, r1), |a, b, near| {
+                    spec_pixels(
+                        l,
+                        (&cols.xc[a..b], &cols.far2_wide_f32[a..b]),
+                        (cy as f32, fyw2 as f32, wide, self.tol),
+                        (&geo.deep[at + a..at + b], &geo.cov[at + a..at + b]),
+                        (&val[a - g0..b - g0], &err[a - g0..b - g0]),
+                        (
+                            &mut out[j * w + a - base..j * w + b - base],
+                            &mut flag[a - r0..b - r0],
+                        ),
+                        near,
+                    );
+                });
                 for_each_set(&flag[..r1 - r0], |k| {
                     let i = r0 + k;
                     let p = at + i;
