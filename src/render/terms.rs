@@ -762,11 +762,11 @@ fn geometry_pass(
                 }
                 // The right half: the left's mirror image.
                 let right = (left.1, run.1);
-                mirror_right(&mut cov[span.clone()], right, |v| v);
-                mirror_right(&mut mx[span.clone()], right, |v| -v);
-                mirror_right(&mut my[span.clone()], right, |v| v);
-                mirror_right(&mut mz[span.clone()], right, |v| v);
-                mirror_right(&mut deep[span.clone()], right, |v| v);
+                mirror_right(&mut cov[span.clone()], right, 0);
+                mirror_right(&mut mx[span.clone()], right, 1 << 31);
+                mirror_right(&mut my[span.clone()], right, 0);
+                mirror_right(&mut mz[span.clone()], right, 0);
+                mirror_right_bytes(&mut deep[span.clone()], right);
             }
             counters.add(samples, hard);
         });
@@ -776,36 +776,49 @@ fn geometry_pass(
     }
 }
 
-/// `row[i] = f(row[W − 1 − i])` for i in from..to, W = `row.len()`: the
-/// right half of a row from its left half (from ≥ W/2, so the columns read
-/// lie left of those written). Eight at a time, each block of eight
-/// reversed as a fixed-size array, which the compiler turns into shuffles
-/// (a reversed iterator it leaves scalar).
-#[inline]
-fn mirror_right<T: Copy>(row: &mut [T], (from, to): (usize, usize), f: impl Fn(T) -> T) {
+/// `row[i] = row[W − 1 − i]` for i in from..to, W = `row.len()`, with the
+/// sign bits flipped by `sign` (0 or `0x8000_0000`): the right half of a
+/// row from its left half (from ≥ W/2, so the columns read lie left of
+/// those written).
+fn mirror_right(row: &mut [f32], (from, to): (usize, usize), sign: u32) {
     let w = row.len();
-    if from >= to {
-        return;
+    if from < to {
+        let (src, dst) = row.split_at_mut(from);
+        reverse_f32(&mut dst[..to - from], &src[w - to..w - from], sign);
     }
-    let (src, dst) = row.split_at_mut(from);
-    let (dst, src) = (&mut dst[..to - from], &src[w - to..w - from]);
-    // dst[k] = f(src[n − 1 − k]): dst's blocks from the front meet src's
-    // from the back.
-    let mut d8 = dst.chunks_exact_mut(8);
-    let mut s8 = src.rchunks_exact(8);
-    for (d, s) in (&mut d8).zip(&mut s8) {
-        let s: &[T; 8] = s.try_into().expect("eight");
-        let d: &mut [T; 8] = d.try_into().expect("eight");
-        for k in 0..8 {
-            d[k] = f(s[7 - k]);
-        }
+}
+
+/// [`mirror_right`] for bytes.
+fn mirror_right_bytes(row: &mut [u8], (from, to): (usize, usize)) {
+    let w = row.len();
+    if from < to {
+        let (src, dst) = row.split_at_mut(from);
+        reverse_u8(&mut dst[..to - from], &src[w - to..w - from]);
     }
-    for (d, &s) in d8
-        .into_remainder()
-        .iter_mut()
-        .zip(s8.remainder().iter().rev())
-    {
-        *d = f(s);
+}
+
+/// `dst[k] = src[n − 1 − k]` with the sign bits flipped by `sign`; compiled
+/// per instruction set, where whole vectors are reversed by shuffles.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn reverse_f32(dst: &mut [f32], src: &[f32], sign: u32) {
+    for (d, &s) in dst.iter_mut().zip(src.iter().rev()) {
+        *d = f32::from_bits(s.to_bits() ^ sign);
+    }
+}
+
+/// `dst[k] = src[n − 1 − k]`.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn reverse_u8(dst: &mut [u8], src: &[u8]) {
+    for (d, &s) in dst.iter_mut().zip(src.iter().rev()) {
+        *d = s;
     }
 }
 
@@ -1605,13 +1618,17 @@ mod tests {
         for w in 0..42usize {
             for from in w.div_ceil(2)..=w {
                 for to in from..=w {
-                    let mut row: Vec<i32> = (0..w as i32).map(|k| 100 + k).collect();
-                    let mut want = row.clone();
+                    let mut row: Vec<f32> = (0..w).map(|k| 100.0 + k as f32).collect();
+                    let mut bytes: Vec<u8> = (0..w as u8).collect();
+                    let (mut want, mut want_bytes) = (row.clone(), bytes.clone());
                     for i in from..to {
                         want[i] = -want[w - 1 - i];
+                        want_bytes[i] = want_bytes[w - 1 - i];
                     }
-                    mirror_right(&mut row, (from, to), |v| -v);
+                    mirror_right(&mut row, (from, to), 1 << 31);
+                    mirror_right_bytes(&mut bytes, (from, to));
                     assert_eq!(row, want, "w {w} from {from} to {to}");
+                    assert_eq!(bytes, want_bytes, "w {w} from {from} to {to}");
                 }
             }
         }
