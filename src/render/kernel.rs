@@ -310,6 +310,14 @@ fn light_dir(kind: &FrameLightKind, n: Vec3) -> Vec3 {
     }
 }
 
+/// `v` if `keep`, else 0, by a bit mask: the compiler reads `v` either
+/// way (for `if keep { v } else { 0.0 }` over a slice it emits masked
+/// loads, which AMD processors run slowly).
+#[inline(always)]
+pub(crate) fn keep_if(v: f32, keep: bool) -> f32 {
+    f32::from_bits(v.to_bits() & 0u32.wrapping_sub(u32::from(keep)))
+}
+
 /// The diffuse term kd·diffuse_colour·max(0, N·L) of one light.
 #[inline(always)]
 fn diffuse(light: &FrameLight, points: Points<'_>, out: &mut Rgb<'_>) {
@@ -345,15 +353,7 @@ fn specular(
             for k in 0..n {
                 let nn = p.n(k);
                 let s = lobe(nn, &hv, shininess);
-                out.add(
-                    k,
-                    light.ks,
-                    if nn.dot(l) > 0.0 {
-                        s * p.inside[k]
-                    } else {
-                        0.0
-                    },
-                );
+                out.add(k, light.ks, keep_if(s * p.inside[k], nn.dot(l) > 0.0));
             }
         }
         FrameLightKind::Point { .. } => {
@@ -362,15 +362,7 @@ fn specular(
                 let l = light_dir(&light.kind, nn);
                 let hv = HalfVector::new_f32(l, VIEW);
                 let s = lobe(nn, &hv, shininess);
-                out.add(
-                    k,
-                    light.ks,
-                    if nn.dot(l) > 0.0 {
-                        s * p.inside[k]
-                    } else {
-                        0.0
-                    },
-                );
+                out.add(k, light.ks, keep_if(s * p.inside[k], nn.dot(l) > 0.0));
             }
         }
     }

@@ -44,7 +44,7 @@ use super::adaptive::{
 use super::clip::clipped_diffuse;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
-use super::kernel::{centre_row_x, fill_rgb};
+use super::kernel::{centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
 use super::view::{x_edge, y_edge};
@@ -942,7 +942,7 @@ fn crossing_row(
     for i in 0..w {
         let x = xc[i];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
-        flag[i] = u8::from(cov[i] > 0.0 && may_cross(a, (x, yc, cz), half, far2[i] + fy2));
+        flag[i] = u8::from((cov[i] > 0.0) & may_cross(a, (x, yc, cz), half, far2[i] + fy2));
     }
 }
 
@@ -1178,10 +1178,12 @@ fn spec_pixels(
         &mut flag[..n],
     );
     if !near {
+        // `&`, not `&&`, and a select by bits: every operand is read, so
+        // no masked loads (slow on AMD processors).
         for k in 0..n {
-            let clean = deep[k] == 1 && err[k] <= tol;
-            out[k] = if clean { val[k] } else { 0.0 };
-            flag[k] = u8::from(!clean && cov[k] > 0.0);
+            let clean = (deep[k] == 1) & (err[k] <= tol);
+            out[k] = keep_if(val[k], clean);
+            flag[k] = u8::from(!clean & (cov[k] > 0.0));
         }
         return;
     }
@@ -1189,9 +1191,9 @@ fn spec_pixels(
         let x = xc[k];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
         let clean =
-            deep[k] == 1 && err[k] <= tol && !may_cross(l, (x, yc, cz), wide, far2w[k] + fyw2);
-        out[k] = if clean { val[k] } else { 0.0 };
-        flag[k] = u8::from(!clean && cov[k] > 0.0);
+            (deep[k] == 1) & (err[k] <= tol) & !may_cross(l, (x, yc, cz), wide, far2w[k] + fyw2);
+        out[k] = keep_if(val[k], clean);
+        flag[k] = u8::from(!clean & (cov[k] > 0.0));
     }
 }
 
