@@ -23,7 +23,8 @@ const LN2: f32 = std::f32::consts::LN_2;
 /// e^x for x ≤ 0 (x > 0 is clamped to 0, giving 1).
 ///
 /// 1. Write x = k·ln2 + r with k an integer and |r| ≤ ln2/2.
-/// 2. e^r by its Taylor polynomial to degree 7 (truncation < 6e-9 there).
+/// 2. e^r by its Taylor polynomial to degree 7 (truncation < 6e-9 there),
+///    evaluated by Estrin's scheme.
 /// 3. Multiply by 2^k, built directly in the exponent bits.
 #[inline(always)]
 #[must_use]
@@ -33,12 +34,16 @@ pub fn exp_neg(x: f32) -> f32 {
     let shifted = x * LOG2_E + ROUND_MAGIC;
     let k = shifted - ROUND_MAGIC;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let p = 1.0
-        + r * (1.0
-            + r * (0.5
-                + r * (1.0 / 6.0
-                    + r * (1.0 / 24.0
-                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    // Estrin's scheme: pairs, then pairs of pairs, so the chain of
+    // dependent operations is 6 deep rather than Horner's 14 (the lobe's
+    // whole chain is latency-bound).
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let p01 = 1.0 + r;
+    let p23 = 0.5 + r * (1.0 / 6.0);
+    let p45 = 1.0 / 24.0 + r * (1.0 / 120.0);
+    let p67 = 1.0 / 720.0 + r * (1.0 / 5040.0);
+    let p = (p01 + r2 * p23) + r4 * (p45 + r2 * p67);
     // The low bits of `shifted` hold k + 0x40_0000 (two's complement in the
     // mantissa); rebias to the IEEE exponent 127 + k and shift into place.
     let bits = shifted
@@ -70,9 +75,10 @@ pub fn ln_1m(d: f32) -> f32 {
     e = if big { e + 1.0 } else { e };
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let series = 1.0
-        + s2 * (1.0 / 3.0
-            + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0 + s2 * (1.0 / 11.0)))));
+    // Estrin's scheme in s², as for the exponential.
+    let s4 = s2 * s2;
+    let series = (1.0 + s2 * (1.0 / 3.0))
+        + s4 * ((1.0 / 5.0 + s2 * (1.0 / 7.0)) + s4 * (1.0 / 9.0 + s2 * (1.0 / 11.0)));
     let ln_u = e * LN2 + 2.0 * s * series;
     ln_u - ((u - 1.0) + d) / u
 }
