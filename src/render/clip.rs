@@ -104,6 +104,59 @@ pub(crate) fn clipped_diffuse(
     Some(((integral / area).max(0.0), bound))
 }
 
+/// The most sub-squares a side [`clipped_diffuse_within`] splits into.
+const MAX_SPLIT: usize = 4;
+
+/// The clipped rule within `budget`, if it can be had cheaply: on the
+/// square, or where that bound is too large (near the rim, where z's
+/// curvature grows as 1/z³), the mean of the rule over k×k equal
+/// sub-squares, k ≤ [`MAX_SPLIT`]. Both bound terms scale as the cube of
+/// the half diagonal, so k is chosen as ∛(bound/budget) rounded up (and
+/// once more if the sub-squares nearer the rim spoil that). Returns the
+/// value and the number of evaluations of the rule; `None`: use nodes.
+#[must_use]
+pub(crate) fn clipped_diffuse_within(
+    l: DVec3,
+    sq: (f64, f64, f64, f64),
+    budget: f64,
+) -> Option<(f64, usize)> {
+    let (value, bound) = clipped_diffuse(l, sq)?;
+    if bound <= budget {
+        return Some((value, 1));
+    }
+    let guess = (bound / budget).cbrt().ceil();
+    if guess.is_nan() || guess > MAX_SPLIT as f64 {
+        return None;
+    }
+    let (x0, x1, y0, y1) = sq;
+    let mut evaluations = 1;
+    for k in (guess as usize).max(2)..=(guess as usize + 1).min(MAX_SPLIT) {
+        let at = |a: f64, b: f64, t: usize| a + (b - a) * t as f64 / k as f64;
+        let (mut sum, mut bounds) = (0.0, 0.0);
+        for v in 0..k {
+            for u in 0..k {
+                let sub = (
+                    at(x0, x1, u),
+                    at(x0, x1, u + 1),
+                    at(y0, y1, v),
+                    at(y0, y1, v + 1),
+                );
+                let (value, bound) = clipped_diffuse(l, sub)?;
+                sum += value;
+                bounds += bound;
+            }
+        }
+        evaluations += k * k;
+        // The mean of the sub-squares' values is off by at most the mean
+        // of their bounds.
+        let n = (k * k) as f64;
+        if bounds / n <= budget {
+            return Some((sum / n, evaluations));
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -237,6 +290,49 @@ mod tests {
         assert!(checked > 2000, "{checked}");
         // At these sizes most crossed pixels meet a 1e-6 budget.
         assert!(tight * 2 > checked, "{tight} of {checked}");
+    }
+
+    #[test]
+    fn the_split_rule_meets_its_budget_where_the_whole_square_does_not() {
+        // Crossed pixels near the rim, where the rule on the whole square
+        // misses a 1e-6 budget by up to 64 times.
+        let budget = 1e-6;
+        let mut split = 0;
+        for (size, l) in [
+            (512usize, DVec3::new(1.0, 1.0, 1.0)),
+            (512, DVec3::new(0.8, 0.0, 0.05)),
+            (256, DVec3::new(-0.3, 0.9, -0.2)),
+            (1024, DVec3::new(0.0, -1.0, 0.4)),
+        ] {
+            let l = l.normalize();
+            for j in 0..size {
+                for i in 0..size {
+                    let sq = (
+                        x_edge(i as f64, size),
+                        x_edge(i as f64 + 1.0, size),
+                        y_edge(j as f64 + 1.0, size),
+                        y_edge(j as f64, size),
+                    );
+                    let Some((_, bound)) = clipped_diffuse(l, sq) else {
+                        continue;
+                    };
+                    if bound <= budget {
+                        continue;
+                    }
+                    let Some((v, evaluations)) = clipped_diffuse_within(l, sq, budget) else {
+                        continue;
+                    };
+                    assert!(evaluations > 1);
+                    let exact = reference(l, sq);
+                    assert!(
+                        (v - exact).abs() <= budget,
+                        "{size}² ({i},{j}) L {l}: {v} vs {exact}, budget {budget}"
+                    );
+                    split += 1;
+                }
+            }
+        }
+        assert!(split > 50, "{split}");
     }
 
     #[test]

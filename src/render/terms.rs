@@ -41,7 +41,7 @@
 use super::adaptive::{
     Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row, uncrossed_pixel_nodes,
 };
-use super::clip::clipped_diffuse;
+use super::clip::clipped_diffuse_within;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
 use super::kernel::{centre_row_x, fill_rgb, keep_if};
@@ -1009,12 +1009,12 @@ fn diffuse_pass(
                     }
                     // The clipped second-order rule where its bound is
                     // within budget, nodes elsewhere.
-                    match clipped_diffuse(l64, sq) {
-                        Some((value, bound)) if bound <= budget => {
+                    match clipped_diffuse_within(l64, sq, budget) {
+                        Some((value, evaluations)) => {
                             *v = value as f32;
-                            clipped += 1;
+                            clipped += evaluations as u64;
                         }
-                        _ => {
+                        None => {
                             hard.push((i, j, true));
                             *v = 0.0;
                         }
