@@ -509,6 +509,27 @@ impl Columns {
     }
 }
 
+impl Columns {
+    /// The columns of the run `left` (in the image's left half) whose
+    /// stencils lie inside the disk, for the row's stencil y² `sy2`: one
+    /// run ending where `left` does, since the stencil's x² falls toward
+    /// the centre column. The same test as [`stencil_inside`], found by
+    /// bisection.
+    fn deep(&self, sy2: [f64; 3], (a, b): (usize, usize)) -> (usize, usize) {
+        let at = |i: usize| stencil_inside(self.stencil_x2.each_ref().map(|v| v[i]), sy2);
+        let (mut lo, mut hi) = (a, b);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if at(mid) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        (lo, b)
+    }
+}
+
 /// The same for a row: (least y², largest y², largest y² widened by two).
 fn row_extent(j: usize, h: usize) -> (f64, f64, f64) {
     let ph = y_edge(0.0, h) - y_edge(1.0, h);
@@ -534,58 +555,52 @@ fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
 /// What the vectorised part of the geometry pass leaves for nodes.
 const NEEDS_NODES: u8 = 2;
 
-/// One row of the geometry pass over the columns i0..i1, all but the node
-/// pixels: c, m and the stencil flag from the smooth rule; `flag` gets
-/// [`NEEDS_NODES`] where the pixel needs nodes instead (1 where the stencil
-/// is inside, else 0). Columns outside i0..i1 are not written.
+/// One row of the geometry pass over the covered columns i0..i1, all but
+/// the node pixels: c, m and the stencil flag from the smooth rule; `flag`
+/// gets [`NEEDS_NODES`] where the pixel needs nodes instead (1 where the
+/// stencil is inside, else 0). The stencil is inside over the columns
+/// `deep` (a run within i0..i1, see [`Columns::deep`]). Columns outside
+/// i0..i1 are not written.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-#[allow(clippy::too_many_arguments)]
 fn geometry_row(
-    cols: &Columns,
-    (ny2, sy2): (f64, [f64; 3]),
-    (yc, rows_ok, tol): (f32, bool, f32),
+    xc: &[f32],
+    (yc, tol): (f32, f32),
     (zbar, err): (&[f32], &[f32]),
     (cov, mx, my, mz): (&mut [f32], &mut [f32], &mut [f32], &mut [f32]),
     flag: &mut [u8],
     (i0, i1): (usize, usize),
+    (d0, d1): (usize, usize),
 ) {
-    let r = i0..i1;
-    let w = r.len();
-    let (cov, mx, my, mz, flag) = (
-        &mut cov[r.clone()],
-        &mut mx[r.clone()],
-        &mut my[r.clone()],
-        &mut mz[r.clone()],
-        &mut flag[r.clone()],
-    );
-    let (xc, near2, zbar, err) = (
-        &cols.xc[r.clone()],
-        &cols.near2[r.clone()],
-        &zbar[r.clone()],
-        &err[r.clone()],
-    );
-    let [sxa, sxb, sxc] = &cols.stencil_x2;
-    let (sxa, sxb, sxc) = (&sxa[r.clone()], &sxb[r.clone()], &sxc[r]);
-    // Flags as 0/1 bytes combined with & and |, so the loop has no branch.
-    let rows_ok = u8::from(rows_ok);
-    for i in 0..w {
-        let outside = u8::from(near2[i] + ny2 >= 1.0);
-        let deep = rows_ok
-            & u8::from(sxa[i] + sy2[0] < 1.0)
-            & u8::from(sxb[i] + sy2[1] < 1.0)
-            & u8::from(sxc[i] + sy2[2] < 1.0);
-        let smooth = deep & u8::from(err[i] <= tol);
-        let inside = f32::from(1 - outside);
-        cov[i] = inside;
-        mx[i] = inside * xc[i];
-        my[i] = inside * yc;
-        mz[i] = inside * zbar[i];
-        let needs = (1 - outside) & (1 - smooth);
-        flag[i] = needs * NEEDS_NODES + (1 - needs) * deep;
+    for (range, deep) in [(i0..d0, false), (d0..d1, true), (d1..i1, false)] {
+        if range.is_empty() {
+            continue;
+        }
+        let w = range.len();
+        let (cov, mx, my, mz, flag) = (
+            &mut cov[range.clone()],
+            &mut mx[range.clone()],
+            &mut my[range.clone()],
+            &mut mz[range.clone()],
+            &mut flag[range.clone()],
+        );
+        let (xc, zbar, err) = (&xc[range.clone()], &zbar[range.clone()], &err[range]);
+        cov.fill(1.0);
+        my.fill(yc);
+        mx.copy_from_slice(&xc[..w]);
+        mz.copy_from_slice(&zbar[..w]);
+        if !deep {
+            flag.fill(NEEDS_NODES);
+            continue;
+        }
+        // Flags as 0/1 bytes, so the loop has no branch.
+        for i in 0..w {
+            let smooth = u8::from(err[i] <= tol);
+            flag[i] = (1 - smooth) * NEEDS_NODES + smooth;
+        }
     }
 }
 
@@ -683,10 +698,14 @@ fn geometry_pass(
                 let span = (j - j0) * w..(j - j0 + 1) * w;
                 let rows_ok = j >= HALO && j + HALO < h;
                 let yc = y_edge(j as f64 + 0.5, h) as f32;
+                let deep_run = if rows_ok {
+                    cols.deep(sy2, left)
+                } else {
+                    (left.0, left.0)
+                };
                 geometry_row(
-                    cols,
-                    (ny2, sy2),
-                    (yc, rows_ok, tol),
+                    &cols.xc,
+                    (yc, tol),
                     (val, err),
                     (
                         &mut cov[span.clone()],
@@ -696,6 +715,7 @@ fn geometry_pass(
                     ),
                     &mut deep[span.clone()],
                     left,
+                    deep_run,
                 );
                 let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
                 let area = pixel_size(w, h).0 * (y1 - y0);
