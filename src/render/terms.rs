@@ -28,6 +28,10 @@
 //!   samples where its stencil is clean and its error estimate small, by
 //!   nodes elsewhere.
 //!
+//! With one light (the common case) the passes a change needs and the
+//! recombination run band by band in one parallel loop: a band's D̄ and S̄
+//! are recombined while they are still in the cache.
+//!
 //! Changing ka, kd, ks or a colour therefore only recombines the buffers;
 //! changing n recomputes S̄ alone; moving a light keeps the geometry. The
 //! error bounds are set for coefficients up to the power of two at or above
@@ -285,6 +289,78 @@ impl Terms {
         }
         self.lights
             .resize_with(frame.lights.len(), LightTerms::default);
+        if let ([light], [terms]) = (&frame.lights[..], &mut self.lights[..]) {
+            // One light, the common case: its passes and the recombination
+            // a band at a time in one parallel loop, so that a band's
+            // buffers are still in the cache when they are recombined and
+            // the threads meet once, not three times.
+            let FrameLightKind::Directional { l, .. } = light.kind else {
+                unreachable!("`covers` admits directional lights only")
+            };
+            let (d_frame, s_frame) = &self.sub[0];
+            let d_key = DiffuseKey { geometry: gkey, l };
+            let need_d = light.diffuse && terms.d_key != Some(d_key);
+            let tol = 0.5 * frame.tolerance / (nl * pow2_ceil(max3(light.ks)));
+            let s_key = SpecularKey {
+                geometry: gkey,
+                l,
+                model: frame.model,
+                shininess: frame.shininess,
+                tol,
+            };
+            let need_s = light.specular && terms.s_key != Some(s_key);
+            let spec = SpecPass {
+                frame: s_frame,
+                model: frame.model,
+                shininess: frame.shininess,
+                tol,
+            };
+            if need_d || need_s {
+                terms.mask.build(l, (w, h), MASK_REACH);
+            }
+            if need_s {
+                spec.cull_columns(&mut terms.s_cols);
+            }
+            // Both sized, used or not, so that the bands zip.
+            terms.d.resize(n, 0.0);
+            terms.s.resize(n, 0.0);
+            let (d, s) = (&mut terms.d, &mut terms.s);
+            let (s_cols, mask) = (&terms.s_cols, &terms.mask);
+            let geo = &self.geometry;
+            let d_band = need_d.then(|| diffuse_bands(d_frame, (geo, mask), &counters));
+            let s_band = need_s.then(|| spec.bands((geo, mask), s_cols, &counters));
+            let scratch = &self.scratch;
+            film.pixels_mut()[..n]
+                .par_chunks_mut(BAND * w)
+                .zip(d[..n].par_chunks_mut(BAND * w))
+                .zip(s[..n].par_chunks_mut(BAND * w))
+                .enumerate()
+                .for_each(|(band, ((out, d), s))| {
+                    let (j0, j1) = (band * BAND, ((band + 1) * BAND).min(h));
+                    {
+                        let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+                        let mut sc = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                        if let Some(Some(f)) = &d_band {
+                            f(d, j0, j1, &mut sc);
+                        }
+                        if let Some(Some(f)) = &s_band {
+                            f(s, j0, j1, &mut sc);
+                        }
+                    }
+                    recombine_band_one(frame, geo, (d, s), (s_cols, j0), (band, j0), out);
+                });
+            drop((d_band, s_band));
+            if need_d {
+                terms.d_key = Some(d_key);
+                passes.diffuse += 1;
+            }
+            if need_s {
+                terms.s_key = Some(s_key);
+                passes.specular += 1;
+            }
+            self.last = passes;
+            return (counters.samples.into_inner(), counters.hard.into_inner());
+        }
         for (li, light) in frame.lights.iter().enumerate() {
             let FrameLightKind::Directional { l, .. } = light.kind else {
                 unreachable!("`covers` admits directional lights only")
@@ -976,9 +1052,22 @@ fn diffuse_pass(
     scratch: &[Mutex<Scratch>],
     counters: &Counters,
 ) {
+    if let Some(band) = diffuse_bands(frame, (geo, mask), counters) {
+        for_bands(d, frame.width, frame.height, scratch, band);
+    }
+}
+
+/// [`diffuse_pass`] a band at a time: the function that computes D̄ for
+/// the rows j0..j1 into the band's part of the buffer (`None`: the light
+/// is not directional).
+fn diffuse_bands<'a>(
+    frame: &'a Frame,
+    (geo, mask): (&'a Geometry, &'a TerminatorMask),
+    counters: &'a Counters,
+) -> Option<impl Fn(&mut [f32], usize, usize, &mut Scratch) + Sync + 'a> {
     let (w, h) = (frame.width, frame.height);
     let FrameLightKind::Directional { l, .. } = frame.lights[0].kind else {
-        return;
+        return None;
     };
     let (pw, ph) = pixel_size(w, h);
     let half = ((0.5 * pw) as f32, (0.5 * ph) as f32);
@@ -986,74 +1075,76 @@ fn diffuse_pass(
     // share of the error bound is free there: the rule gets half of it.
     let budget = 0.5 * f64::from(geo.key.map_or(0.0, |k| k.tol));
     let l64 = l.as_dvec3().normalize();
-    for_bands(d, w, h, scratch, |out, j0, j1, s| {
-        let mut clipped = 0u64;
-        if s.cols.xc.len() != w {
-            s.cols.fill(w);
-        }
-        s.flag.resize(w, 0);
-        let mut hard = std::mem::take(&mut s.hard);
-        hard.clear();
-        let base = j0 * w;
-        for j in j0..j1 {
-            // Only the covered columns: D̄ is 0 elsewhere and not stored.
-            let (i0, i1) = geo.rows[j];
-            let (at, sy) = geo.stored_row(j, w);
-            let span = at + i0..at + i1;
-            let yc = y_edge(j as f64 + 0.5, h) as f32;
-            let fy2 = row_extent(j, h).1 as f32;
-            let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
-            diffuse_row(
-                Vec3::new(l.x, sy * l.y, l.z),
-                (&geo.mx[span.clone()], &geo.my[span.clone()], &geo.mz[span]),
-                row,
-            );
-            // The crossing test only where the terminator comes near.
-            mask.runs(j, (i0, i1), |a, b, near| {
-                if !near {
-                    return;
-                }
-                let flag = &mut s.flag[..b - a];
-                crossing_row(
-                    l,
-                    (&s.cols.xc[a..b], &s.cols.far2_f32[a..b]),
-                    (yc, fy2, half),
-                    &geo.cov[at + a..at + b],
-                    flag,
+    Some(
+        move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
+            let mut clipped = 0u64;
+            if s.cols.xc.len() != w {
+                s.cols.fill(w);
+            }
+            s.flag.resize(w, 0);
+            let mut hard = std::mem::take(&mut s.hard);
+            hard.clear();
+            let base = j0 * w;
+            for j in j0..j1 {
+                // Only the covered columns: D̄ is 0 elsewhere and not stored.
+                let (i0, i1) = geo.rows[j];
+                let (at, sy) = geo.stored_row(j, w);
+                let span = at + i0..at + i1;
+                let yc = y_edge(j as f64 + 0.5, h) as f32;
+                let fy2 = row_extent(j, h).1 as f32;
+                let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
+                diffuse_row(
+                    Vec3::new(l.x, sy * l.y, l.z),
+                    (&geo.mx[span.clone()], &geo.my[span.clone()], &geo.mz[span]),
+                    row,
                 );
-                for_each_set(flag, |k| {
-                    let (i, v) = (a + k, &mut row[a + k - i0]);
-                    let sq = square(i, j, w, h);
-                    if !may_cross_box(l, sq) {
+                // The crossing test only where the terminator comes near.
+                mask.runs(j, (i0, i1), |a, b, near| {
+                    if !near {
                         return;
                     }
-                    // The clipped second-order rule where its bound is
-                    // within budget, nodes elsewhere.
-                    match clipped_diffuse_within(l64, sq, budget) {
-                        Some((value, evaluations)) => {
-                            *v = value as f32;
-                            clipped += evaluations as u64;
+                    let flag = &mut s.flag[..b - a];
+                    crossing_row(
+                        l,
+                        (&s.cols.xc[a..b], &s.cols.far2_f32[a..b]),
+                        (yc, fy2, half),
+                        &geo.cov[at + a..at + b],
+                        flag,
+                    );
+                    for_each_set(flag, |k| {
+                        let (i, v) = (a + k, &mut row[a + k - i0]);
+                        let sq = square(i, j, w, h);
+                        if !may_cross_box(l, sq) {
+                            return;
                         }
-                        None => {
-                            hard.push((i, j, true));
-                            *v = 0.0;
+                        // The clipped second-order rule where its bound is
+                        // within budget, nodes elsewhere.
+                        match clipped_diffuse_within(l64, sq, budget) {
+                            Some((value, evaluations)) => {
+                                *v = value as f32;
+                                clipped += evaluations as u64;
+                            }
+                            None => {
+                                hard.push((i, j, true));
+                                *v = 0.0;
+                            }
                         }
-                    }
+                    });
                 });
-            });
-        }
-        let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
-            for k in 0..f.len() {
-                f[k] = (x[k] * l.x + y[k] * l.y + z[k] * l.z).max(0.0);
             }
-        });
-        for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
-            out[j * w + i - base] = *a as f32;
-        }
-        // A clipped pixel is one closed-form evaluation, not a hard pixel.
-        counters.add(samples + clipped, hard.len() as u64);
-        s.hard = hard;
-    });
+            let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
+                for k in 0..f.len() {
+                    f[k] = (x[k] * l.x + y[k] * l.y + z[k] * l.z).max(0.0);
+                }
+            });
+            for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
+                out[j * w + i - base] = *a as f32;
+            }
+            // A clipped pixel is one closed-form evaluation, not a hard pixel.
+            counters.add(samples + clipped, hard.len() as u64);
+            s.hard = hard;
+        },
+    )
 }
 
 /// Calls `f(k)` for every k with `flag[k] != 0`, in order, passing over
@@ -1217,7 +1308,7 @@ fn spec_pixels(
     }
 }
 
-impl SpecPass<'_> {
+impl<'f> SpecPass<'f> {
     fn run(
         &self,
         (geo, mask): (&Geometry, &TerminatorMask),
@@ -1225,32 +1316,42 @@ impl SpecPass<'_> {
         scratch: &[Mutex<Scratch>],
         counters: &Counters,
     ) {
-        let frame = self.frame;
-        let (w, h) = (frame.width, frame.height);
-        let light = &frame.lights[0];
-        let FrameLightKind::Directional { l, hv } = light.kind else {
-            return;
+        self.cull_columns(s_cols);
+        if let Some(band) = self.bands((geo, mask), s_cols, counters) {
+            let (w, h) = (self.frame.width, self.frame.height);
+            for_bands(out, w, h, scratch, band);
+        }
+    }
+
+    /// Where the factor can exceed a hundredth of the bound: the peak
+    /// normal's image point and the cull radius (None: no lobe), for a
+    /// directional light.
+    fn reach(&self) -> Option<Option<((f64, f64), f64)>> {
+        let light = &self.frame.lights[0];
+        let FrameLightKind::Directional { hv, .. } = light.kind else {
+            return None;
         };
-        let (model, n) = (self.model, self.shininess);
-        // Where the factor can exceed a hundredth of the bound.
         let cull = f64::from(self.tol) * 0.01;
-        let (pw, ph) = pixel_size(w, h);
-        let (hx, hy) = (0.5 * pw, 0.5 * ph);
-        let reach = hv.defined.then(|| {
+        Some(hv.defined.then(|| {
             let lobe = lobe_bounds(
-                model,
-                f64::from(n),
+                self.model,
+                f64::from(self.shininess),
                 f64::from(hv.c2),
                 cull,
                 hv.h.as_dvec3(),
                 &light.kind,
             );
             (lobe.peak, lobe.cull_radius.unwrap_or(f64::INFINITY))
-        });
-        let half = (hx as f32, hy as f32);
-        let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
-        // Per band, the columns whose pixels reach into the cull disk (for
-        // the band's rows); S̄ is 0 outside them.
+        }))
+    }
+
+    /// Per band, the columns whose pixels reach into the cull disk (for
+    /// the band's rows); S̄ is 0 outside them. Left as it is for a light
+    /// that is not directional.
+    fn cull_columns(&self, s_cols: &mut Vec<(usize, usize)>) {
+        let Some(reach) = self.reach() else { return };
+        let (w, h) = (self.frame.width, self.frame.height);
+        let pw = pixel_size(w, h).0;
         let band_cols = |j0: usize, j1: usize| {
             let Some(((px, py), r)) = reach else {
                 return (0, 0);
@@ -1275,113 +1376,136 @@ impl SpecPass<'_> {
         };
         s_cols.clear();
         s_cols.extend((0..h.div_ceil(BAND)).map(|b| band_cols(b * BAND, ((b + 1) * BAND).min(h))));
-        let s_cols = &*s_cols;
-        for_bands(out, w, h, scratch, |out, j0, j1, s| {
-            let Some(((px, py), r)) = reach else { return };
-            let pz = f64::from(hv.h.z);
-            let (c0, c1) = s_cols[j0 / BAND];
-            if c0 >= c1 {
-                return;
-            }
-            // The centres the stencils of those columns read.
-            let (g0, g1) = (c0.saturating_sub(HALO), (c1 + HALO).min(w));
-            let gw = g1 - g0;
-            let rows = j1 - j0 + 2 * HALO;
-            let mut hard = std::mem::take(&mut s.hard);
-            hard.clear();
-            let Scratch {
-                grid,
-                val,
-                err,
-                flag,
-                cols,
-                xs,
-                ..
-            } = &mut *s;
-            grid.resize(rows * gw, 0.0);
-            centre_row_x(x_edge(g0 as f64 + 0.5, w), pw, gw, xs);
-            for rr in 0..rows {
-                let jj = (j0 + rr) as isize - HALO as isize;
-                let row = &mut grid[rr * gw..(rr + 1) * gw];
-                if jj >= 0 && (jj as usize) < h {
-                    let y = y_edge(jj as f64 + 0.5, h) as f32;
-                    spec_row(model, l, &hv, n, (xs, y), row);
-                } else {
-                    row.fill(0.0);
+    }
+
+    /// The pass a band at a time, over the columns [`Self::cull_columns`]
+    /// gave (`None`: the light is not directional).
+    fn bands<'a>(
+        &'a self,
+        (geo, mask): (&'a Geometry, &'a TerminatorMask),
+        s_cols: &'a [(usize, usize)],
+        counters: &'a Counters,
+    ) -> Option<impl Fn(&mut [f32], usize, usize, &mut Scratch) + Sync + 'a> {
+        let frame = self.frame;
+        let (w, h) = (frame.width, frame.height);
+        let FrameLightKind::Directional { l, hv } = frame.lights[0].kind else {
+            return None;
+        };
+        let (model, n) = (self.model, self.shininess);
+        let (pw, ph) = pixel_size(w, h);
+        let (hx, hy) = (0.5 * pw, 0.5 * ph);
+        let reach = self.reach()?;
+        let half = (hx as f32, hy as f32);
+        let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
+        Some(
+            move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
+                let Some(((px, py), r)) = reach else { return };
+                let pz = f64::from(hv.h.z);
+                let (c0, c1) = s_cols[j0 / BAND];
+                if c0 >= c1 {
+                    return;
                 }
-            }
-            let mut samples = (rows * gw) as u64;
-            let base = j0 * w;
-            if cols.xc.len() != w {
-                cols.fill(w);
-            }
-            val.resize(gw, 0.0);
-            err.resize(gw, 0.0);
-            flag.resize(w, 0);
-            for j in j0..j1 {
-                let cy = y_edge(j as f64 + 0.5, h);
-                let rr = j - j0 + HALO;
-                stencil_row(grid, gw, rr, val, err);
-                let (ny2, fy2, fyw2) = row_extent(j, h);
-                // The band's columns that the row covers: nothing outside
-                // them is read, so nothing is written there.
-                let (i0, i1) = geo.rows[j];
-                let (r0, r1) = (c0.max(i0), c1.min(i1));
-                if r0 >= r1 {
-                    continue;
-                }
-                let at = geo.stored_row(j, w).0;
-                mask.runs(j, (r0, r1), |a, b, near| {
-                    spec_pixels(
-                        l,
-                        (&cols.xc[a..b], &cols.far2_wide_f32[a..b]),
-                        (cy as f32, fyw2 as f32, wide, self.tol),
-                        (&geo.deep[at + a..at + b], &geo.cov[at + a..at + b]),
-                        (&val[a - g0..b - g0], &err[a - g0..b - g0]),
-                        (
-                            &mut out[j * w + a - base..j * w + b - base],
-                            &mut flag[a - r0..b - r0],
-                        ),
-                        near,
-                    );
-                });
-                for_each_set(&flag[..r1 - r0], |k| {
-                    let i = r0 + k;
-                    let p = at + i;
-                    let cx = x_edge(i as f64 + 0.5, w);
-                    // Every normal over the pixel lies farther than the cull
-                    // radius from the peak normal H, in 3-D: the lobe bounds
-                    // hold for |N − H| (the image distance is its shadow),
-                    // and near the rim z alone keeps N far from H.
-                    let (ex, ey) = (
-                        ((cx - px).abs() - hx).max(0.0),
-                        ((cy - py).abs() - hy).max(0.0),
-                    );
-                    let z_lo = (1.0 - (cols.far2[i] + fy2)).max(0.0).sqrt();
-                    let z_hi = (1.0 - (cols.near2[i] + ny2)).max(0.0).sqrt();
-                    let ez = (z_lo - pz).max(pz - z_hi).max(0.0);
-                    if ex * ex + ey * ey + ez * ez > r * r {
-                        return;
+                // The centres the stencils of those columns read.
+                let (g0, g1) = (c0.saturating_sub(HALO), (c1 + HALO).min(w));
+                let gw = g1 - g0;
+                let rows = j1 - j0 + 2 * HALO;
+                let mut hard = std::mem::take(&mut s.hard);
+                hard.clear();
+                let Scratch {
+                    grid,
+                    val,
+                    err,
+                    flag,
+                    cols,
+                    xs,
+                    ..
+                } = &mut *s;
+                grid.resize(rows * gw, 0.0);
+                centre_row_x(x_edge(g0 as f64 + 0.5, w), pw, gw, xs);
+                for rr in 0..rows {
+                    let jj = (j0 + rr) as isize - HALO as isize;
+                    let row = &mut grid[rr * gw..(rr + 1) * gw];
+                    if jj >= 0 && (jj as usize) < h {
+                        let y = y_edge(jj as f64 + 0.5, h) as f32;
+                        spec_row(model, l, &hv, n, (xs, y), row);
+                    } else {
+                        row.fill(0.0);
                     }
-                    let centre = (cx as f32, cy as f32, sphere_z(cx, cy));
-                    let fp = (cols.far2[i] + fy2) as f32;
-                    // A rim pixel needs the rule that clips to the disk.
-                    let crossed = geo.cov[p] < 1.0
-                        || (may_cross(l, centre, half, fp) && may_cross_box(l, square(i, j, w, h)));
-                    hard.push((i, j, crossed));
-                });
-            }
-            samples += integrate_hard(frame, s, &hard, |x, y, z, f| {
-                for k in 0..f.len() {
-                    f[k] = spec_factor(model, l, &hv, n, Vec3::new(x[k], y[k], z[k]));
                 }
-            });
-            for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
-                out[j * w + i - base] = *a as f32;
-            }
-            counters.add(samples, hard.len() as u64);
-            s.hard = hard;
-        });
+                let mut samples = (rows * gw) as u64;
+                let base = j0 * w;
+                if cols.xc.len() != w {
+                    cols.fill(w);
+                }
+                val.resize(gw, 0.0);
+                err.resize(gw, 0.0);
+                flag.resize(w, 0);
+                for j in j0..j1 {
+                    let cy = y_edge(j as f64 + 0.5, h);
+                    let rr = j - j0 + HALO;
+                    stencil_row(grid, gw, rr, val, err);
+                    let (ny2, fy2, fyw2) = row_extent(j, h);
+                    // The band's columns that the row covers: nothing outside
+                    // them is read, so nothing is written there.
+                    let (i0, i1) = geo.rows[j];
+                    let (r0, r1) = (c0.max(i0), c1.min(i1));
+                    if r0 >= r1 {
+                        continue;
+                    }
+                    let at = geo.stored_row(j, w).0;
+                    mask.runs(j, (r0, r1), |a, b, near| {
+                        spec_pixels(
+                            l,
+                            (&cols.xc[a..b], &cols.far2_wide_f32[a..b]),
+                            (cy as f32, fyw2 as f32, wide, self.tol),
+                            (&geo.deep[at + a..at + b], &geo.cov[at + a..at + b]),
+                            (&val[a - g0..b - g0], &err[a - g0..b - g0]),
+                            (
+                                &mut out[j * w + a - base..j * w + b - base],
+                                &mut flag[a - r0..b - r0],
+                            ),
+                            near,
+                        );
+                    });
+                    for_each_set(&flag[..r1 - r0], |k| {
+                        let i = r0 + k;
+                        let p = at + i;
+                        let cx = x_edge(i as f64 + 0.5, w);
+                        // Every normal over the pixel lies farther than the cull
+                        // radius from the peak normal H, in 3-D: the lobe bounds
+                        // hold for |N − H| (the image distance is its shadow),
+                        // and near the rim z alone keeps N far from H.
+                        let (ex, ey) = (
+                            ((cx - px).abs() - hx).max(0.0),
+                            ((cy - py).abs() - hy).max(0.0),
+                        );
+                        let z_lo = (1.0 - (cols.far2[i] + fy2)).max(0.0).sqrt();
+                        let z_hi = (1.0 - (cols.near2[i] + ny2)).max(0.0).sqrt();
+                        let ez = (z_lo - pz).max(pz - z_hi).max(0.0);
+                        if ex * ex + ey * ey + ez * ez > r * r {
+                            return;
+                        }
+                        let centre = (cx as f32, cy as f32, sphere_z(cx, cy));
+                        let fp = (cols.far2[i] + fy2) as f32;
+                        // A rim pixel needs the rule that clips to the disk.
+                        let crossed = geo.cov[p] < 1.0
+                            || (may_cross(l, centre, half, fp)
+                                && may_cross_box(l, square(i, j, w, h)));
+                        hard.push((i, j, crossed));
+                    });
+                }
+                samples += integrate_hard(frame, s, &hard, |x, y, z, f| {
+                    for k in 0..f.len() {
+                        f[k] = spec_factor(model, l, &hv, n, Vec3::new(x[k], y[k], z[k]));
+                    }
+                });
+                for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
+                    out[j * w + i - base] = *a as f32;
+                }
+                counters.add(samples, hard.len() as u64);
+                s.hard = hard;
+            },
+        )
     }
 }
 
@@ -1405,13 +1529,34 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
                     (c0.clamp(i0, i1), c1.clamp(i0, i1))
                 };
                 let at = (j * w, geo.stored_row(j, w).0, i0);
-                if let ([fl], [t]) = (&frame.lights[..], lights) {
-                    recombine_one(frame, fl, geo, t, spec(t), at, &mut row[i0..i1]);
-                } else {
-                    recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
-                }
+                recombine_span(frame, geo, lights, &spec, at, &mut acc, &mut row[i0..i1]);
             }
         });
+}
+
+/// One band of the recombination for one light: the film's rows j0.. (as
+/// many as `out` holds) from c, D̄ and S̄. The buffers `d` and `s` hold the
+/// rows from `origin` on (0 for whole buffers, j0 for a band's own).
+fn recombine_band_one(
+    frame: &Frame,
+    geo: &Geometry,
+    (d, s): (&[f32], &[f32]),
+    (s_cols, origin): (&[(usize, usize)], usize),
+    (band, j0): (usize, usize),
+    out: &mut [[f32; 3]],
+) {
+    let w = frame.width;
+    let fl = &frame.lights[0];
+    for (r, row) in out.chunks_mut(w).enumerate() {
+        let j = j0 + r;
+        let (i0, i1) = geo.rows[j];
+        fill_rgb(&mut row[..i0], frame.background);
+        fill_rgb(&mut row[i1..], frame.background);
+        let (c0, c1) = s_cols.get(band).copied().unwrap_or((0, w));
+        let spec = (c0.clamp(i0, i1), c1.clamp(i0, i1));
+        let at = ((j - origin) * w, geo.stored_row(j, w).0, i0);
+        recombine_one(frame, fl, geo, (d, s), spec, at, &mut row[i0..i1]);
+    }
 }
 
 /// [`recombine_span`] for one light, the common case: each pixel's three
@@ -1422,7 +1567,7 @@ fn recombine_one(
     frame: &Frame,
     fl: &FrameLight,
     geo: &Geometry,
-    t: &LightTerms,
+    (d_buf, s_buf): (&[f32], &[f32]),
     (s0, s1): (usize, usize),
     (row_start, geo_start, i0): (usize, usize, usize),
     out: &mut [[f32; 3]],
@@ -1430,7 +1575,7 @@ fn recombine_one(
     let n = out.len();
     let cov = &geo.cov[geo_start + i0..geo_start + i0 + n];
     let d = if fl.diffuse {
-        &t.d[row_start + i0..row_start + i0 + n]
+        &d_buf[row_start + i0..row_start + i0 + n]
     } else {
         &[]
     };
@@ -1441,7 +1586,7 @@ fn recombine_one(
         (0, 0)
     };
     let s = if k0 < k1 {
-        &t.s[row_start + i0 + k0..row_start + i0 + k1]
+        &s_buf[row_start + i0 + k0..row_start + i0 + k1]
     } else {
         &[]
     };
