@@ -606,6 +606,24 @@ impl Columns {
     }
 }
 
+impl Columns {
+    /// The columns of the covered run `(i0, i1)` whose squares lie wholly
+    /// inside the disk, for the row's largest y² `fy2`: the geometry pass's
+    /// test for a rim pixel, negated, found by bisection (far2 falls to the
+    /// centre column and rises after it). There c = 1 and m = (x_c, y_c, z̄)
+    /// exactly, the pixel centre's x and y.
+    fn interior(&self, fy2: f64, (i0, i1): (usize, usize)) -> (usize, usize) {
+        if i0 >= i1 {
+            return (i0, i0);
+        }
+        let mid = self.xc.partition_point(|&x| x < 0.0).clamp(i0, i1);
+        let rim = |&v: &f64| v + fy2 >= 1.0;
+        let e0 = i0 + self.far2[i0..mid].partition_point(rim);
+        let e1 = mid + self.far2[mid..i1].partition_point(|v| !rim(v));
+        (e0, e1.max(e0))
+    }
+}
+
 /// The same for a row: (least y², largest y², largest y² widened by two).
 fn row_extent(j: usize, h: usize) -> (f64, f64, f64) {
     let ph = y_edge(0.0, h) - y_edge(1.0, h);
@@ -849,12 +867,13 @@ fn geometry_pass(
                     } else {
                         uncrossed_pixel_nodes(bare, sq, &mut emit);
                     }
-                    (cov[p], mx[p], my[p], mz[p]) = (
-                        if rim { a[0].min(1.0) as f32 } else { 1.0 },
-                        a[1] as f32,
-                        a[2] as f32,
-                        a[3] as f32,
-                    );
+                    // Off the rim, x and y average to the centre's exactly
+                    // (the diffuse pass relies on it, see `Columns::interior`).
+                    (cov[p], mx[p], my[p], mz[p]) = if rim {
+                        (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32, a[3] as f32)
+                    } else {
+                        (1.0, cols.xc[i], yc, a[3] as f32)
+                    };
                 }
                 // The right half: the left's mirror image.
                 let right = (left.1, run.1);
@@ -1019,6 +1038,22 @@ fn diffuse_row(lm: Vec3, (mx, my, mz): (&[f32], &[f32], &[f32]), out: &mut [f32]
     }
 }
 
+/// [`diffuse_row`] where m = (x_c, y_c, z̄) is known to hold the pixel
+/// centre's x and y (see [`Columns::interior`]): only z̄ is read. The same
+/// sum in the same order, so the same bits.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn diffuse_row_interior(lm: Vec3, (xc, yc): (&[f32], f32), mz: &[f32], out: &mut [f32]) {
+    let w = out.len();
+    let (xc, mz) = (&xc[..w], &mz[..w]);
+    for i in 0..w {
+        out[i] = (xc[i] * lm.x + yc * lm.y + mz[i] * lm.z).max(0.0);
+    }
+}
+
 /// `flag` set where the plane a·N = 0 may cross the covered pixel of the
 /// row's run at centres `xc` (see [`may_cross`]).
 #[multiversion::multiversion(targets(
@@ -1089,14 +1124,31 @@ fn diffuse_bands<'a>(
                 // Only the covered columns: D̄ is 0 elsewhere and not stored.
                 let (i0, i1) = geo.rows[j];
                 let (at, sy) = geo.stored_row(j, w);
-                let span = at + i0..at + i1;
                 let yc = y_edge(j as f64 + 0.5, h) as f32;
                 let fy2 = row_extent(j, h).1 as f32;
                 let row = &mut out[(j - j0) * w + i0..(j - j0) * w + i1];
-                diffuse_row(
-                    Vec3::new(l.x, sy * l.y, l.z),
-                    (&geo.mx[span.clone()], &geo.my[span.clone()], &geo.mz[span]),
-                    row,
+                let lm = Vec3::new(l.x, sy * l.y, l.z);
+                // The rim pixels at both ends from the stored m, the rest
+                // from z̄ and the centres: x_c, and m_y the stored row's y_c
+                // (the geometry pass's values and rim test, exactly).
+                let js = if sy > 0.0 { j } else { h - 1 - j };
+                let (e0, e1) = s.cols.interior(row_extent(js, h).1, (i0, i1));
+                for (a, b) in [(i0, e0), (e1, i1)] {
+                    diffuse_row(
+                        lm,
+                        (
+                            &geo.mx[at + a..at + b],
+                            &geo.my[at + a..at + b],
+                            &geo.mz[at + a..at + b],
+                        ),
+                        &mut row[a - i0..b - i0],
+                    );
+                }
+                diffuse_row_interior(
+                    lm,
+                    (&s.cols.xc[e0..e1], y_edge(js as f64 + 0.5, h) as f32),
+                    &geo.mz[at + e0..at + e1],
+                    &mut row[e0 - i0..e1 - i0],
                 );
                 // The crossing test only where the terminator comes near.
                 mask.runs(j, (i0, i1), |a, b, near| {
@@ -1872,6 +1924,47 @@ mod tests {
             terms.render(&frame, false, &mut again);
             assert!(terms.last.geometry);
             assert_eq!(again.pixels(), film.pixels(), "{w}×{h}");
+        }
+    }
+
+    /// What the diffuse pass assumes off the rim (`diffuse_row_interior`):
+    /// c = 1 and m's x and y are the pixel centre's, to the bit, in both
+    /// halves of the row (the right one is mirrored), also where nodes
+    /// gave z̄ (at a tolerance of 1e-13 the closed form's rounding is too
+    /// large for it).
+    #[test]
+    fn off_the_rim_the_mean_normal_holds_the_centre() {
+        for (w, h, tol) in [
+            (97, 61, 1e-5),
+            (256, 256, 1e-5),
+            (333, 517, 1e-5),
+            (512, 512, 1e-5),
+            (61, 97, 1e-13),
+        ] {
+            let mut settings = RenderSettings::new(w, h);
+            settings.tolerance = tol;
+            let mut frame = Frame::empty();
+            frame.prepare(&scene(), &settings);
+            let mut terms = Terms::default();
+            let mut film = Film::new(w, h);
+            terms.render(&frame, true, &mut film);
+            let g = &terms.geometry;
+            let mut cols = Columns::default();
+            cols.fill(w);
+            let mut interior = 0;
+            for js in 0..h.div_ceil(2) {
+                let (e0, e1) = cols.interior(row_extent(js, h).1, g.rows[js]);
+                let yc = y_edge(js as f64 + 0.5, h) as f32;
+                for i in e0..e1 {
+                    let p = js * w + i;
+                    let at = format!("{w}×{h} ({i},{js})");
+                    assert_eq!(g.cov[p], 1.0, "{at}");
+                    assert_eq!(g.mx[p].to_bits(), cols.xc[i].to_bits(), "{at}");
+                    assert_eq!(g.my[p].to_bits(), yc.to_bits(), "{at}");
+                }
+                interior += e1 - e0;
+            }
+            assert!(interior > w * h / 4, "{w}×{h}: {interior}");
         }
     }
 
