@@ -1094,3 +1094,47 @@ fn bench_quick_json_and_plot() {
     assert_eq!(r.code, Some(1));
     assert!(r.stderr.contains("--plot: cannot write"), "{}", r.stderr);
 }
+
+/// `shadelab bench --sweep`: the toolbox aa's thresholds, every setting
+/// from "refine all that varies" to "never" in the JSON with the default
+/// among them, and the flags it cannot take refused.
+#[test]
+fn bench_sweep_quick_json() {
+    let dir = tempdir();
+    let r = run_in(
+        dir.path(),
+        &[
+            "bench",
+            "--sweep",
+            "--quick",
+            "--family",
+            "cook-torrance",
+            "--json",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(r.stderr.contains("[ 1/1] cook-torrance"), "{}", r.stderr);
+    assert!(r.stderr.contains("×1 (the default)"), "{}", r.stderr);
+    let json: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
+    let points = json["cases"][0]["points"].as_array().expect("points");
+    assert_eq!(points.len(), 9);
+    assert_eq!(points[0]["factor"], 0.0);
+    assert_eq!(points[4]["factor"], 1.0);
+    assert!(points[8]["factor"].is_null(), "never: {}", points[8]);
+    assert_eq!(points[8]["refined"], 0.0);
+    assert_eq!(json["families"][0]["family"], "cook-torrance");
+
+    let r = run_in(dir.path(), &["bench", "--sweep", "--plot", "p.png"]);
+    assert_eq!(r.code, Some(2));
+    assert!(r.stderr.contains("--plot"), "{}", r.stderr);
+    let r = run_in(
+        dir.path(),
+        &["bench", "--sweep", "--quick", "--family", "lab-sphere"],
+    );
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("--sweep covers") && r.stderr.contains("bump-sphere"),
+        "{}",
+        r.stderr
+    );
+}

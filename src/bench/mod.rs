@@ -459,6 +459,8 @@ pub enum Progress<'a> {
     Reference { seconds: f64 },
     /// One competitor is done.
     Competitor { outcome: &'a Outcome },
+    /// One threshold setting of `--sweep` is done.
+    Sweep { point: &'a sweep::SweepPoint },
 }
 
 /// Why a run failed.
@@ -472,6 +474,9 @@ pub enum BenchError {
     },
     #[error("cannot start a one-thread pool for the naive loop: {0}")]
     Pool(String),
+    /// A plan with nothing to do.
+    #[error("{0}")]
+    Usage(String),
 }
 
 /// How long a case's competitors are timed.
@@ -687,6 +692,8 @@ struct Contender {
     renderer: Renderer,
     /// The n×-resolution centre image the uniform grids filter down.
     fine: Film,
+    /// The hard (refined) pixels of its last render by the lab's renderer.
+    hard_pixels: u64,
 }
 
 impl Contender {
@@ -696,7 +703,14 @@ impl Contender {
             film: Film::new(case.width, case.height),
             renderer: Renderer::new(),
             fine: Film::new(1, 1),
+            hard_pixels: 0,
         }
+    }
+
+    /// The same rendering the toolbox's aa with other thresholds.
+    fn with_refine(mut self, refine: crate::render::Refine) -> Self {
+        self.renderer.set_refine(refine);
+        self
     }
 
     /// Renders one frame from scratch into `self.film`.
@@ -728,7 +742,10 @@ impl Contender {
     fn render(&mut self, scene: &Scene, w: usize, h: usize, pixel: PixelMode) {
         self.renderer.invalidate();
         let settings = RenderSettings::new(w, h).with_pixel(pixel);
-        let _ = self.renderer.render_into(scene, &settings, &mut self.film);
+        self.hard_pixels = self
+            .renderer
+            .render_into(scene, &settings, &mut self.film)
+            .hard_pixels;
     }
 
     /// Uniform n×n supersampling as it is usually done: the centre-mode
@@ -1040,3 +1057,5 @@ pub fn plot(
 
 #[cfg(test)]
 mod tests;
+
+pub mod sweep;

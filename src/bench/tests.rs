@@ -128,7 +128,7 @@ fn quick_run_measures_every_competitor() {
     let report = run(&plan, Some("test cpu".to_string()), &mut |p| match p {
         Progress::Case { .. } => cases_seen += 1,
         Progress::Competitor { .. } => outcomes_seen += 1,
-        Progress::Reference { .. } => {}
+        Progress::Reference { .. } | Progress::Sweep { .. } => {}
     })
     .expect("runs");
     assert_eq!(cases_seen, report.cases.len());
@@ -189,4 +189,68 @@ fn quick_run_measures_every_competitor() {
     );
     let p = plot(&report, 900, 600).expect("plots");
     assert_eq!((p.width(), p.height()), (900, 600));
+}
+
+/// The threshold sweep on the bump-mapped sphere (quick): every setting
+/// measured; lower thresholds refine more pixels and err less; "never"
+/// refines nothing; the default's pixels are the bench's adaptive
+/// competitor's; the fronts follow the numbers; and families the
+/// thresholds do not decide are refused.
+#[test]
+fn the_refinement_sweep_orders_its_settings() {
+    use super::sweep::{FACTORS, sweep};
+    let plan = Plan {
+        quick: true,
+        families: vec![Family::BumpSphere],
+    };
+    let mut points_seen = 0;
+    let report = sweep(&plan, None, &mut |p| {
+        if let Progress::Sweep { .. } = p {
+            points_seen += 1;
+        }
+    })
+    .expect("runs");
+    assert_eq!(report.cases.len(), 1);
+    assert_eq!(points_seen, FACTORS.len());
+    let points = &report.cases[0].points;
+    for pair in points.windows(2) {
+        assert!(pair[0].refined >= pair[1].refined, "{pair:?}");
+    }
+    let (finest, never) = (&points[0], &points[FACTORS.len() - 1]);
+    assert_eq!(never.refined, 0.0);
+    assert!(finest.refined > 0.5, "{finest:?}");
+    assert!(finest.max_error < never.max_error);
+    assert!(finest.rms_error < never.rms_error);
+    let default = points
+        .iter()
+        .find(|p| p.factor == 1.0)
+        .expect("the default");
+    assert!(default.refined > 0.0 && default.refined < finest.refined);
+    // The default is what `--pixel aa` renders: the bench's own adaptive.
+    let bench = run(&plan, None, &mut |_| {}).expect("runs");
+    let adaptive = bench.cases[0]
+        .outcomes
+        .iter()
+        .find(|o| o.competitor == Competitor::Adaptive)
+        .expect("adaptive");
+    assert_eq!(default.max_error, adaptive.max_error);
+    assert_eq!(default.rms_error, adaptive.rms_error);
+    let front = pareto_front(
+        &points
+            .iter()
+            .map(|p| (p.timing.median_ms, p.max_error))
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(front, points.iter().map(|p| p.pareto).collect::<Vec<_>>());
+    assert_eq!(report.families.len(), 1);
+    assert!(report.table().contains("×1 (the default)"));
+    let refused = sweep(
+        &Plan {
+            quick: true,
+            families: vec![Family::LabSphere],
+        },
+        None,
+        &mut |_| {},
+    );
+    assert!(matches!(refused, Err(BenchError::Usage(ref m)) if m.contains("bump-sphere")));
 }

@@ -27,6 +27,13 @@ pub struct BenchArgs {
     /// mesh-gouraud, mesh-phong, cook-torrance.
     #[arg(long, value_name = "NAME")]
     pub family: Vec<Family>,
+
+    /// Instead of the competitors, sweep the toolbox aa's refinement
+    /// thresholds (spot-plane, bump-sphere, cook-torrance): run time and
+    /// error from refining every pixel that varies to never refining, the
+    /// default among them.
+    #[arg(long, conflicts_with = "plot")]
+    pub sweep: bool,
 }
 
 /// The plot's size in pixels.
@@ -81,6 +88,16 @@ fn show(p: Progress<'_>) {
             case.height
         ),
         Progress::Reference { seconds } => write!(err, " {seconds:.1} s"),
+        Progress::Sweep { point } => {
+            let last = point.factor == bench::sweep::FACTORS[bench::sweep::FACTORS.len() - 1];
+            write!(
+                err,
+                " · {} {:.3} ms{}",
+                point.label,
+                point.timing.median_ms,
+                if last { "\n" } else { "" }
+            )
+        }
         Progress::Competitor { outcome } => {
             let last =
                 outcome.competitor == bench::Competitor::ALL[bench::Competitor::ALL.len() - 1];
@@ -105,6 +122,18 @@ pub fn bench(args: &BenchArgs) -> Result<String, CliError> {
         quick: args.quick,
         families: args.family.clone(),
     };
+    if args.sweep {
+        let report = bench::sweep::sweep(&plan, cpu_name(), &mut show).map_err(|e| match e {
+            bench::BenchError::Usage(what) => CliError::Usage(what),
+            e => CliError::Io(e.to_string()),
+        })?;
+        return if args.json {
+            serde_json::to_string_pretty(&report)
+                .map_err(|e| CliError::Io(format!("--json: cannot encode the results: {e}")))
+        } else {
+            Ok(report.table().trim_end().to_string())
+        };
+    }
     let report =
         bench::run(&plan, cpu_name(), &mut show).map_err(|e| CliError::Io(e.to_string()))?;
     if let Some(path) = &args.plot {

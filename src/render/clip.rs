@@ -233,6 +233,16 @@ mod tests {
     /// Over terminator-crossed pixels at several sizes and lights, the rule
     /// is within its own bound of the reference, and the bound is small
     /// where the renderer would take it.
+    /// Pixel (i, j)'s square (x0, x1, y0, y1) in a size² image.
+    fn pixel_square(i: usize, j: usize, size: usize) -> (f64, f64, f64, f64) {
+        (
+            x_edge(i as f64, size),
+            x_edge(i as f64 + 1.0, size),
+            y_edge(j as f64 + 1.0, size),
+            y_edge(j as f64, size),
+        )
+    }
+
     #[test]
     fn within_its_bound_of_the_exact_average() {
         let lights = [
@@ -247,12 +257,7 @@ mod tests {
             for l in lights.map(DVec3::normalize) {
                 for j in 0..size {
                     for i in 0..size {
-                        let sq = (
-                            x_edge(i as f64, size),
-                            x_edge(i as f64 + 1.0, size),
-                            y_edge(j as f64 + 1.0, size),
-                            y_edge(j as f64, size),
-                        );
+                        let sq = pixel_square(i, j, size);
                         // Pixels the terminator crosses (corner signs differ).
                         let g = |x: f64, y: f64| {
                             let r2 = x * x + y * y;
@@ -307,12 +312,7 @@ mod tests {
             let l = l.normalize();
             for j in 0..size {
                 for i in 0..size {
-                    let sq = (
-                        x_edge(i as f64, size),
-                        x_edge(i as f64 + 1.0, size),
-                        y_edge(j as f64 + 1.0, size),
-                        y_edge(j as f64, size),
-                    );
+                    let sq = pixel_square(i, j, size);
                     let Some((_, bound)) = clipped_diffuse(l, sq) else {
                         continue;
                     };

@@ -36,8 +36,8 @@ pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
 pub use terms::TermPasses;
 pub use toolbox::{
-    MAX_GRID, PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Surface, assets_dir, check_assets,
-    supersample,
+    MAX_GRID, PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Refine, Surface, assets_dir,
+    check_assets, supersample,
 };
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]

@@ -6,7 +6,7 @@ use super::adaptive::{
 use super::frame::{Frame, FrameLight};
 use super::kernel::{Batch, centre_xs, chord, fill_rgb, shade, write_rgb};
 use super::terms::{self, TermPasses, Terms};
-use super::toolbox::Maps;
+use super::toolbox::{Maps, Refine};
 use super::view::{x_edge, y_edge};
 use super::{Film, Object, PixelMode, RenderSettings, Scene};
 use rayon::prelude::*;
@@ -45,6 +45,8 @@ pub struct Renderer {
     scratch: Vec<Mutex<Scratch>>,
     /// The aa terms of scenes that `terms::covers` (directional lights).
     terms: Terms,
+    /// When the toolbox's aa refines a pixel.
+    refine: Refine,
 }
 
 #[derive(Debug, Default)]
@@ -90,7 +92,14 @@ impl Renderer {
             maps: None,
             scratch: Vec::new(),
             terms: Terms::default(),
+            refine: Refine::DEFAULT,
         }
+    }
+
+    /// Renders the toolbox's aa with other refinement thresholds than
+    /// [`Refine::DEFAULT`] (for `shadelab bench --sweep`).
+    pub fn set_refine(&mut self, refine: Refine) {
+        self.refine = refine;
     }
 
     /// Which term buffers the last aa render of a directional-light scene
@@ -130,7 +139,7 @@ impl Renderer {
                     &slot.insert((scene.object.clone(), maps)).1
                 }
             };
-            return super::toolbox::render_into(scene, settings, film, maps);
+            return super::toolbox::render_into(scene, settings, film, maps, self.refine);
         }
         let current =
             self.prepared_valid && self.prepared.0 == *scene && self.prepared.1 == *settings;

@@ -105,7 +105,24 @@ struct SpecularKey {
     l: Vec3,
     model: Model,
     shininess: f32,
+    /// The error bound on S̄ itself: half the frame's, shared out over the
+    /// `nl` lights, for ks up to the power of two above the light's.
     tol: f32,
+}
+
+impl SpecularKey {
+    fn new(frame: &Frame, light: &FrameLight, geometry: GeometryKey, nl: f32) -> Self {
+        let FrameLightKind::Directional { l, .. } = light.kind else {
+            unreachable!("`covers` admits directional lights only")
+        };
+        SpecularKey {
+            geometry,
+            l,
+            model: frame.model,
+            shininess: frame.shininess,
+            tol: 0.5 * frame.tolerance / (nl * pow2_ceil(max3(light.ks))),
+        }
+    }
 }
 
 /// The covered fraction and mean normal of every pixel.
@@ -300,14 +317,8 @@ impl Terms {
             let (d_frame, s_frame) = &self.sub[0];
             let d_key = DiffuseKey { geometry: gkey, l };
             let need_d = light.diffuse && terms.d_key != Some(d_key);
-            let tol = 0.5 * frame.tolerance / (nl * pow2_ceil(max3(light.ks)));
-            let s_key = SpecularKey {
-                geometry: gkey,
-                l,
-                model: frame.model,
-                shininess: frame.shininess,
-                tol,
-            };
+            let s_key = SpecularKey::new(frame, light, gkey, nl);
+            let tol = s_key.tol;
             let need_s = light.specular && terms.s_key != Some(s_key);
             let spec = SpecPass {
                 frame: s_frame,
@@ -384,14 +395,8 @@ impl Terms {
                 }
             }
             if light.specular {
-                let tol = 0.5 * frame.tolerance / (nl * pow2_ceil(max3(light.ks)));
-                let key = SpecularKey {
-                    geometry: gkey,
-                    l,
-                    model: frame.model,
-                    shininess: frame.shininess,
-                    tol,
-                };
+                let key = SpecularKey::new(frame, light, gkey, nl);
+                let tol = key.tol;
                 if terms.s_key != Some(key) {
                     terms.s.resize(n, 0.0);
                     let spec = SpecPass {

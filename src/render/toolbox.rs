@@ -35,6 +35,40 @@ pub const REFINE_BEND: f32 = 1.0 / 256.0;
 const COARSE: usize = 2;
 const FINE: usize = 8;
 
+/// When the toolbox's aa refines a pixel from its 2×2 grid to 8×8: the
+/// spread and the bend above which it does. The default is
+/// ([`REFINE_SPREAD`], [`REFINE_BEND`]); `shadelab bench --sweep` times
+/// and measures it against others.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refine {
+    pub spread: f32,
+    pub bend: f32,
+}
+
+impl Refine {
+    /// The thresholds every front end renders with.
+    pub const DEFAULT: Refine = Refine {
+        spread: REFINE_SPREAD,
+        bend: REFINE_BEND,
+    };
+
+    /// Both default thresholds times `factor` (0: refine every pixel that
+    /// varies at all; infinite: never refine).
+    #[must_use]
+    pub fn scaled(factor: f32) -> Self {
+        Refine {
+            spread: REFINE_SPREAD * factor,
+            bend: REFINE_BEND * factor,
+        }
+    }
+}
+
+impl Default for Refine {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 /// The ground plane's material: a light matte grey.
 pub const PLANE_MATERIAL: Material = Material {
     ka: 0.1,
@@ -933,12 +967,13 @@ impl EarthFrame {
 /// whose grid spreads by more than [`REFINE_SPREAD`], or whose mean bends
 /// away from its neighbours' (a second difference above [`REFINE_BEND`]:
 /// an edge the 2×2 grid straddled without a sample on its far side), are
-/// redone with an 8×8 grid.
+/// redone with an 8×8 grid (the thresholds: `refine`).
 pub(crate) fn render_into(
     scene: &Scene,
     settings: &RenderSettings,
     film: &mut Film,
     maps: &Maps,
+    refine: Refine,
 ) -> RenderStats {
     let tb = Toolbox::new(scene, maps);
     let (w, h) = (settings.width, settings.height);
@@ -989,7 +1024,7 @@ pub(crate) fn render_into(
         } else {
             0.0
         };
-        x.max(y) > REFINE_BEND
+        x.max(y) > refine.bend
     };
     let refined = AtomicU64::new(0);
     film.pixels_mut()
@@ -998,7 +1033,7 @@ pub(crate) fn render_into(
         .for_each(|(j, row)| {
             let mut n = 0;
             for (i, px) in row.iter_mut().enumerate() {
-                if spread[j * w + i] > REFINE_SPREAD || bends(i, j) {
+                if spread[j * w + i] > refine.spread || bends(i, j) {
                     *px = tb.grid_mean(i, j, w, h, FINE).to_array();
                     n += 1;
                 }
@@ -1029,7 +1064,13 @@ mod tests {
         let scene = Scene::default();
         let settings = RenderSettings::new(64, 64).with_pixel(PixelMode::Centre);
         let mut film = Film::new(64, 64);
-        let _ = render_into(&scene, &settings, &mut film, &Maps::default());
+        let _ = render_into(
+            &scene,
+            &settings,
+            &mut film,
+            &Maps::default(),
+            Refine::DEFAULT,
+        );
         for j in 0..64 {
             for i in 0..64 {
                 let (x, y) = crate::render::view::pixel_centre(i, j, 64, 64);
@@ -1076,7 +1117,13 @@ mod tests {
         };
         let settings = RenderSettings::new(65, 65).with_pixel(PixelMode::Centre);
         let mut film = Film::new(65, 65);
-        let _ = render_into(&scene, &settings, &mut film, &Maps::default());
+        let _ = render_into(
+            &scene,
+            &settings,
+            &mut film,
+            &Maps::default(),
+            Refine::DEFAULT,
+        );
         let centre = film.get(32, 32)[0];
         for (i, j) in [(30, 32), (34, 32), (32, 30), (32, 34)] {
             assert!(film.get(i, j)[0] < centre);

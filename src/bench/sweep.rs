@@ -1,0 +1,318 @@
+//! `shadelab bench --sweep`: the toolbox aa's refinement thresholds
+//! against run time and error.
+//!
+//! Where the toolbox cannot locate what makes a pixel hard (a bump map's
+//! highlights, a spot light's cone edge on a lit plane, a microfacet lobe),
+//! its aa takes a 2×2 grid per pixel and an 8×8 grid where the 2×2 samples
+//! spread, or the pixel's mean bends away from its neighbours', by more
+//! than two thresholds ([`Refine`]). Their defaults are a choice of a point
+//! on a curve of run time against error; the sweep draws that curve: both
+//! thresholds scaled together from 0 (refine every pixel that varies) to
+//! never refining, each setting timed and measured against the bench's
+//! grid reference like the bench's competitors, the Pareto front marked,
+//! and the default with it.
+
+use super::{
+    BenchError, Budget, Case, Competitor, Conditions, Contender, Family, Plan, Progress, Timing,
+    cases, errors, ms, pareto_front, reference, sci, time_interleaved,
+};
+use crate::render::Refine;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The families whose aa the thresholds decide (meshes take the G-buffer's
+/// fixed grid, the lab sphere its error bound).
+pub const SWEPT: [Family; 3] = [Family::SpotPlane, Family::BumpSphere, Family::CookTorrance];
+
+/// The factors both thresholds are scaled by, finest first; 1 is the
+/// default and infinity never refines.
+pub const FACTORS: [f32; 9] = [0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, f32::INFINITY];
+
+/// How a factor is printed.
+#[must_use]
+pub fn factor_label(f: f32) -> String {
+    if f == 0.0 {
+        "×0 (all that vary)".to_string()
+    } else if f.is_infinite() {
+        "never (2×2 only)".to_string()
+    } else if f == 1.0 {
+        "×1 (the default)".to_string()
+    } else if f < 1.0 {
+        format!("×1/{}", (1.0 / f).round())
+    } else {
+        format!("×{f}")
+    }
+}
+
+/// One threshold setting on one case.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepPoint {
+    /// The factor on both default thresholds (JSON: null for "never").
+    pub factor: f32,
+    pub label: String,
+    /// The thresholds themselves.
+    pub spread: f32,
+    pub bend: f32,
+    pub timing: Timing,
+    pub max_error: f64,
+    pub rms_error: f64,
+    /// The fraction of the pixels refined to 8×8.
+    pub refined: f64,
+    /// On the case's Pareto front of (median time, max error).
+    pub pareto: bool,
+}
+
+/// One case's sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepCase {
+    #[serde(flatten)]
+    pub case: Case,
+    pub points: Vec<SweepPoint>,
+}
+
+/// One setting across a family's cases.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepFamilyPoint {
+    pub factor: f32,
+    pub label: String,
+    /// The sum of its median frame times over the family's cases.
+    pub total_median_ms: f64,
+    pub max_error: f64,
+    /// Over all the family's pixels.
+    pub rms_error: f64,
+    /// Over all the family's pixels.
+    pub refined: f64,
+    /// On the family's Pareto front of (total time, max error).
+    pub pareto: bool,
+}
+
+/// One family's sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepFamily {
+    pub family: Family,
+    pub cases: usize,
+    pub points: Vec<SweepFamilyPoint>,
+}
+
+/// Everything one sweep measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepReport {
+    pub conditions: Conditions,
+    pub cases: Vec<SweepCase>,
+    pub families: Vec<SweepFamily>,
+}
+
+/// Runs the sweep over the plan's cases of the [`SWEPT`] families,
+/// reporting progress as it goes.
+///
+/// # Errors
+/// No case to sweep (the plan names other families only), a case whose
+/// scene cannot be rendered, or no thread pool.
+pub fn sweep(
+    plan: &Plan,
+    cpu: Option<String>,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<SweepReport, BenchError> {
+    let cases: Vec<Case> = cases(plan)
+        .into_iter()
+        .filter(|c| SWEPT.contains(&c.family))
+        .collect();
+    if cases.is_empty() {
+        let names: Vec<_> = SWEPT.iter().map(|f| f.name()).collect();
+        return Err(BenchError::Usage(format!(
+            "--sweep covers the families {}: none of them was asked for",
+            names.join(", ")
+        )));
+    }
+    let budget = Budget::of(plan);
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| BenchError::Pool(e.to_string()))?;
+    let total = cases.len();
+    let mut results = Vec::with_capacity(total);
+    for (index, case) in cases.into_iter().enumerate() {
+        progress(Progress::Case {
+            index,
+            total,
+            case: &case,
+        });
+        let t = Instant::now();
+        let want = reference(&case).map_err(|what| BenchError::Case {
+            family: case.family,
+            label: case.label.clone(),
+            what,
+        })?;
+        progress(Progress::Reference {
+            seconds: t.elapsed().as_secs_f64(),
+        });
+        let mut contenders: Vec<Contender> = FACTORS
+            .iter()
+            .map(|&f| Contender::new(Competitor::Adaptive, &case).with_refine(Refine::scaled(f)))
+            .collect();
+        let timings = time_interleaved(&mut contenders, &case, budget, &one_thread);
+        let pixels = (case.width * case.height) as f64;
+        let mut points = Vec::with_capacity(FACTORS.len());
+        for ((k, timing), &factor) in contenders.iter().zip(timings).zip(&FACTORS) {
+            let (max_error, rms_error) = errors(k.film.pixels(), &want);
+            let refine = Refine::scaled(factor);
+            points.push(SweepPoint {
+                factor,
+                label: factor_label(factor),
+                spread: refine.spread,
+                bend: refine.bend,
+                timing,
+                max_error,
+                rms_error,
+                refined: k.hard_pixels as f64 / pixels,
+                pareto: false,
+            });
+            if let Some(p) = points.last() {
+                progress(Progress::Sweep { point: p });
+            }
+        }
+        let front = pareto_front(
+            &points
+                .iter()
+                .map(|p| (p.timing.median_ms, p.max_error))
+                .collect::<Vec<_>>(),
+        );
+        for (p, on) in points.iter_mut().zip(front) {
+            p.pareto = on;
+        }
+        results.push(SweepCase { case, points });
+    }
+    let families = summarise(&results);
+    Ok(SweepReport {
+        conditions: Conditions {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            threads: rayon::current_num_threads(),
+            quick: plan.quick,
+            tolerance: crate::render::DEFAULT_TOLERANCE,
+            cpu,
+        },
+        cases: results,
+        families,
+    })
+}
+
+/// Each family's settings over its cases, with the family's front.
+fn summarise(results: &[SweepCase]) -> Vec<SweepFamily> {
+    let mut out = Vec::new();
+    for family in SWEPT {
+        let cases: Vec<_> = results.iter().filter(|r| r.case.family == family).collect();
+        if cases.is_empty() {
+            continue;
+        }
+        let mut points: Vec<SweepFamilyPoint> = FACTORS
+            .iter()
+            .enumerate()
+            .map(|(k, &factor)| {
+                let (mut total, mut max, mut sq, mut refined, mut n) = (0.0, 0.0f64, 0.0, 0.0, 0.0);
+                for c in &cases {
+                    let p = &c.points[k];
+                    let pixels = (c.case.width * c.case.height) as f64;
+                    total += p.timing.median_ms;
+                    max = max.max(p.max_error);
+                    sq += p.rms_error * p.rms_error * pixels;
+                    refined += p.refined * pixels;
+                    n += pixels;
+                }
+                SweepFamilyPoint {
+                    factor,
+                    label: factor_label(factor),
+                    total_median_ms: total,
+                    max_error: max,
+                    rms_error: (sq / n).sqrt(),
+                    refined: refined / n,
+                    pareto: false,
+                }
+            })
+            .collect();
+        let front = pareto_front(
+            &points
+                .iter()
+                .map(|p| (p.total_median_ms, p.max_error))
+                .collect::<Vec<_>>(),
+        );
+        for (p, on) in points.iter_mut().zip(front) {
+            p.pareto = on;
+        }
+        out.push(SweepFamily {
+            family,
+            cases: cases.len(),
+            points,
+        });
+    }
+    out
+}
+
+impl SweepReport {
+    /// The per-case table and the family summary, as `shadelab bench
+    /// --sweep` prints them.
+    #[must_use]
+    pub fn table(&self) -> String {
+        use std::fmt::Write as _;
+        let c = &self.conditions;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "shadelab {} bench --sweep{}: {} threads{}; the toolbox aa's refinement thresholds (spread {:.2e}, bend {:.2e} by default) \
+             scaled together; errors in linear radiance against the grid reference; times are medians of frames rendered from scratch; \
+             * = on the Pareto front of (time, max error)",
+            c.version,
+            if c.quick { " --quick" } else { "" },
+            c.threads,
+            c.cpu
+                .as_deref()
+                .map(|p| format!(", {p}"))
+                .unwrap_or_default(),
+            Refine::DEFAULT.spread,
+            Refine::DEFAULT.bend,
+        );
+        let _ = writeln!(
+            s,
+            "\n{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>9}  front",
+            "family", "case", "size", "thresholds", "median ms", "max err", "rms err", "refined"
+        );
+        for r in &self.cases {
+            for p in &r.points {
+                let _ = writeln!(
+                    s,
+                    "{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>8.1}%  {}",
+                    r.case.family.name(),
+                    r.case.label,
+                    format!("{}×{}", r.case.width, r.case.height),
+                    p.label,
+                    ms(p.timing.median_ms),
+                    sci(p.max_error),
+                    sci(p.rms_error),
+                    100.0 * p.refined,
+                    if p.pareto { "*" } else { "" }
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "\n{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>9}  front",
+            "family", "cases", "thresholds", "Σ median ms", "max err", "rms err", "refined"
+        );
+        for f in &self.families {
+            for p in &f.points {
+                let _ = writeln!(
+                    s,
+                    "{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>8.1}%  {}",
+                    f.family.name(),
+                    f.cases,
+                    p.label,
+                    ms(p.total_median_ms),
+                    sci(p.max_error),
+                    sci(p.rms_error),
+                    100.0 * p.refined,
+                    if p.pareto { "*" } else { "" }
+                );
+            }
+        }
+        s
+    }
+}
