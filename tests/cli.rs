@@ -1117,11 +1117,11 @@ fn bench_sweep_quick_json() {
     assert!(r.stderr.contains("×1 (the default)"), "{}", r.stderr);
     let json: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON on stdout");
     let points = json["cases"][0]["points"].as_array().expect("points");
-    assert_eq!(points.len(), 9);
+    assert_eq!(points.len(), 12);
     assert_eq!(points[0]["factor"], 0.0);
     assert_eq!(points[4]["factor"], 1.0);
-    assert!(points[8]["factor"].is_null(), "never: {}", points[8]);
-    assert_eq!(points[8]["refined"], 0.0);
+    assert!(points[11]["factor"].is_null(), "never: {}", points[11]);
+    assert_eq!(points[11]["refined"], 0.0);
     assert_eq!(json["families"][0]["family"], "cook-torrance");
 
     let r = run_in(dir.path(), &["bench", "--sweep", "--plot", "p.png"]);

@@ -26,7 +26,20 @@ pub const SWEPT: [Family; 3] = [Family::SpotPlane, Family::BumpSphere, Family::C
 
 /// The factors both thresholds are scaled by, finest first; 1 is the
 /// default and infinity never refines.
-pub const FACTORS: [f32; 9] = [0.0, 0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, f32::INFINITY];
+pub const FACTORS: [f32; 12] = [
+    0.0,
+    0.125,
+    0.25,
+    0.5,
+    1.0,
+    2.0,
+    4.0,
+    8.0,
+    16.0,
+    32.0,
+    64.0,
+    f32::INFINITY,
+];
 
 /// How a factor is printed.
 #[must_use]
@@ -56,10 +69,32 @@ pub struct SweepPoint {
     pub timing: Timing,
     pub max_error: f64,
     pub rms_error: f64,
+    /// What a PNG shows: the largest difference of the 8-bit sRGB codes
+    /// from the reference's correctly rounded ones, in steps…
+    pub srgb_max_steps: u8,
+    /// …and the fraction of the channel values off by a step or more. The
+    /// linear errors hardly weigh the darks, where a step is smallest.
+    pub srgb_off: f64,
     /// The fraction of the pixels refined to 8×8.
     pub refined: f64,
     /// On the case's Pareto front of (median time, max error).
     pub pareto: bool,
+}
+
+/// The 8-bit sRGB comparison of `film` with `reference`: the largest
+/// difference in steps and the fraction of values off by one or more.
+#[must_use]
+pub fn srgb_errors(film: &[[f32; 3]], reference: &[[f64; 3]]) -> (u8, f64) {
+    let (mut max, mut off, mut n) = (0u8, 0usize, 0usize);
+    for (p, r) in film.iter().zip(reference) {
+        for c in 0..3 {
+            let d = crate::render::srgb8_exact(p[c]).abs_diff(crate::reference::srgb8_exact(r[c]));
+            max = max.max(d);
+            off += usize::from(d > 0);
+            n += 1;
+        }
+    }
+    (max, off as f64 / n.max(1) as f64)
 }
 
 /// One case's sweep.
@@ -80,6 +115,9 @@ pub struct SweepFamilyPoint {
     pub max_error: f64,
     /// Over all the family's pixels.
     pub rms_error: f64,
+    /// The largest over the family's cases, and over all its values.
+    pub srgb_max_steps: u8,
+    pub srgb_off: f64,
     /// Over all the family's pixels.
     pub refined: f64,
     /// On the family's Pareto front of (total time, max error).
@@ -155,6 +193,7 @@ pub fn sweep(
         let mut points = Vec::with_capacity(FACTORS.len());
         for ((k, timing), &factor) in contenders.iter().zip(timings).zip(&FACTORS) {
             let (max_error, rms_error) = errors(k.film.pixels(), &want);
+            let (srgb_max_steps, srgb_off) = srgb_errors(k.film.pixels(), &want);
             let refine = Refine::scaled(factor);
             points.push(SweepPoint {
                 factor,
@@ -164,6 +203,8 @@ pub fn sweep(
                 timing,
                 max_error,
                 rms_error,
+                srgb_max_steps,
+                srgb_off,
                 refined: k.hard_pixels as f64 / pixels,
                 pareto: false,
             });
@@ -209,6 +250,7 @@ fn summarise(results: &[SweepCase]) -> Vec<SweepFamily> {
             .enumerate()
             .map(|(k, &factor)| {
                 let (mut total, mut max, mut sq, mut refined, mut n) = (0.0, 0.0f64, 0.0, 0.0, 0.0);
+                let (mut steps, mut off) = (0u8, 0.0);
                 for c in &cases {
                     let p = &c.points[k];
                     let pixels = (c.case.width * c.case.height) as f64;
@@ -216,6 +258,8 @@ fn summarise(results: &[SweepCase]) -> Vec<SweepFamily> {
                     max = max.max(p.max_error);
                     sq += p.rms_error * p.rms_error * pixels;
                     refined += p.refined * pixels;
+                    steps = steps.max(p.srgb_max_steps);
+                    off += p.srgb_off * pixels;
                     n += pixels;
                 }
                 SweepFamilyPoint {
@@ -224,6 +268,8 @@ fn summarise(results: &[SweepCase]) -> Vec<SweepFamily> {
                     total_median_ms: total,
                     max_error: max,
                     rms_error: (sq / n).sqrt(),
+                    srgb_max_steps: steps,
+                    srgb_off: off / n,
                     refined: refined / n,
                     pareto: false,
                 }
@@ -272,14 +318,23 @@ impl SweepReport {
         );
         let _ = writeln!(
             s,
-            "\n{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>9}  front",
-            "family", "case", "size", "thresholds", "median ms", "max err", "rms err", "refined"
+            "\n{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}  front",
+            "family",
+            "case",
+            "size",
+            "thresholds",
+            "median ms",
+            "max err",
+            "rms err",
+            "8-bit max",
+            "8-bit off",
+            "refined"
         );
         for r in &self.cases {
             for p in &r.points {
                 let _ = writeln!(
                     s,
-                    "{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>8.1}%  {}",
+                    "{:<14} {:<22} {:>9} {:<20} {:>10} {:>9} {:>9} {:>9} {:>8.2}% {:>8.1}%  {}",
                     r.case.family.name(),
                     r.case.label,
                     format!("{}×{}", r.case.width, r.case.height),
@@ -287,6 +342,8 @@ impl SweepReport {
                     ms(p.timing.median_ms),
                     sci(p.max_error),
                     sci(p.rms_error),
+                    p.srgb_max_steps,
+                    100.0 * p.srgb_off,
                     100.0 * p.refined,
                     if p.pareto { "*" } else { "" }
                 );
@@ -294,20 +351,30 @@ impl SweepReport {
         }
         let _ = writeln!(
             s,
-            "\n{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>9}  front",
-            "family", "cases", "thresholds", "Σ median ms", "max err", "rms err", "refined"
+            "\n{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9}  front",
+            "family",
+            "cases",
+            "thresholds",
+            "Σ median ms",
+            "max err",
+            "rms err",
+            "8-bit max",
+            "8-bit off",
+            "refined"
         );
         for f in &self.families {
             for p in &f.points {
                 let _ = writeln!(
                     s,
-                    "{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>8.1}%  {}",
+                    "{:<14} {:>5} {:<20} {:>14} {:>9} {:>9} {:>9} {:>8.2}% {:>8.1}%  {}",
                     f.family.name(),
                     f.cases,
                     p.label,
                     ms(p.total_median_ms),
                     sci(p.max_error),
                     sci(p.rms_error),
+                    p.srgb_max_steps,
+                    100.0 * p.srgb_off,
                     100.0 * p.refined,
                     if p.pareto { "*" } else { "" }
                 );

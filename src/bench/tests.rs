@@ -221,20 +221,35 @@ fn the_refinement_sweep_orders_its_settings() {
     assert!(finest.refined > 0.5, "{finest:?}");
     assert!(finest.max_error < never.max_error);
     assert!(finest.rms_error < never.rms_error);
+    assert!(finest.srgb_off < never.srgb_off && finest.srgb_max_steps < never.srgb_max_steps);
+    // The 8-bit comparison itself: equal codes, and one value a step off.
+    let exact = [[0.5f64, 0.001, 0.0], [1.0, 0.2, 0.7]];
+    let mut values: Vec<[f32; 3]> = exact.iter().map(|p| p.map(|v| v as f32)).collect();
+    assert_eq!(super::sweep::srgb_errors(&values, &exact), (0, 0.0));
+    values[1][1] = 0.21;
+    let (steps, off) = super::sweep::srgb_errors(&values, &exact);
+    assert!(
+        steps >= 1 && (off - 1.0 / 6.0).abs() < 1e-12,
+        "{steps} {off}"
+    );
     let default = points
         .iter()
         .find(|p| p.factor == 1.0)
         .expect("the default");
     assert!(default.refined > 0.0 && default.refined < finest.refined);
-    // The default is what `--pixel aa` renders: the bench's own adaptive.
-    let bench = run(&plan, None, &mut |_| {}).expect("runs");
-    let adaptive = bench.cases[0]
-        .outcomes
-        .iter()
-        .find(|o| o.competitor == Competitor::Adaptive)
-        .expect("adaptive");
-    assert_eq!(default.max_error, adaptive.max_error);
-    assert_eq!(default.rms_error, adaptive.rms_error);
+    // The default is what `--pixel aa` renders.
+    let case = &report.cases[0].case;
+    let mut film = Film::new(case.width, case.height);
+    let _ = Renderer::new().render_into(
+        &case.scene,
+        &RenderSettings::new(case.width, case.height),
+        &mut film,
+    );
+    let want = reference(case).expect("a reference");
+    assert_eq!(
+        (default.max_error, default.rms_error),
+        errors(film.pixels(), &want)
+    );
     let front = pareto_front(
         &points
             .iter()
