@@ -613,29 +613,11 @@ pub fn run(
 ) -> Result<Report, BenchError> {
     let cases = cases(plan);
     let budget = Budget::of(plan);
-    let one_thread = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| BenchError::Pool(e.to_string()))?;
+    let one_thread = one_thread_pool()?;
     let total = cases.len();
     let mut results = Vec::with_capacity(total);
     for (index, case) in cases.into_iter().enumerate() {
-        progress(Progress::Case {
-            index,
-            total,
-            case: &case,
-        });
-        let fail = |what: String| BenchError::Case {
-            family: case.family,
-            label: case.label.clone(),
-            what,
-        };
-        let t = Instant::now();
-        let want = reference(&case).map_err(fail)?;
-        let reference_seconds = t.elapsed().as_secs_f64();
-        progress(Progress::Reference {
-            seconds: reference_seconds,
-        });
+        let (want, reference_seconds) = begin_case(&case, (index, total), progress)?;
         let mut contenders: Vec<Contender> = Competitor::ALL
             .into_iter()
             .map(|c| Contender::new(c, &case))
@@ -682,6 +664,33 @@ pub fn run(
         cases: results,
         families,
     })
+}
+
+/// The pool the one-thread competitors run in.
+fn one_thread_pool() -> Result<rayon::ThreadPool, BenchError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| BenchError::Pool(e.to_string()))
+}
+
+/// Announces case `index` of `total`, computes its reference and reports
+/// how long that took: the reference and the seconds.
+fn begin_case(
+    case: &Case,
+    (index, total): (usize, usize),
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<(Vec<[f64; 3]>, f64), BenchError> {
+    progress(Progress::Case { index, total, case });
+    let t = Instant::now();
+    let want = reference(case).map_err(|what| BenchError::Case {
+        family: case.family,
+        label: case.label.clone(),
+        what,
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    progress(Progress::Reference { seconds });
+    Ok((want, seconds))
 }
 
 /// One competitor's state on one case: its film (the picture compared) and

@@ -14,11 +14,10 @@
 
 use super::{
     BenchError, Budget, Case, Competitor, Conditions, Contender, Family, Plan, Progress, Timing,
-    cases, errors, ms, pareto_front, reference, sci, time_interleaved,
+    begin_case, cases, errors, ms, one_thread_pool, pareto_front, sci, time_interleaved,
 };
 use crate::render::Refine;
 use serde::Serialize;
-use std::time::Instant;
 
 /// The families whose aa the thresholds decide (meshes take the G-buffer's
 /// fixed grid, the lab sphere its error bound).
@@ -163,27 +162,11 @@ pub fn sweep(
         )));
     }
     let budget = Budget::of(plan);
-    let one_thread = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| BenchError::Pool(e.to_string()))?;
+    let one_thread = one_thread_pool()?;
     let total = cases.len();
     let mut results = Vec::with_capacity(total);
     for (index, case) in cases.into_iter().enumerate() {
-        progress(Progress::Case {
-            index,
-            total,
-            case: &case,
-        });
-        let t = Instant::now();
-        let want = reference(&case).map_err(|what| BenchError::Case {
-            family: case.family,
-            label: case.label.clone(),
-            what,
-        })?;
-        progress(Progress::Reference {
-            seconds: t.elapsed().as_secs_f64(),
-        });
+        let (want, _) = begin_case(&case, (index, total), progress)?;
         let mut contenders: Vec<Contender> = FACTORS
             .iter()
             .map(|&f| Contender::new(Competitor::Adaptive, &case).with_refine(Refine::scaled(f)))

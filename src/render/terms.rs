@@ -1365,7 +1365,7 @@ fn spec_pixels(
     }
 }
 
-impl<'f> SpecPass<'f> {
+impl SpecPass<'_> {
     fn run(
         &self,
         (geo, mask): (&Geometry, &TerminatorMask),
