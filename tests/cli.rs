@@ -1119,8 +1119,13 @@ fn bench_sweep_quick_json() {
     let points = json["cases"][0]["points"].as_array().expect("points");
     assert_eq!(points.len(), 12);
     assert_eq!(points[0]["factor"], 0.0);
-    assert_eq!(points[4]["factor"], 1.0);
+    assert_eq!(points[6]["factor"], 1.0);
     assert!(points[11]["factor"].is_null(), "never: {}", points[11]);
+    assert!(
+        json["pick"].is_number(),
+        "the rule's pick: {}",
+        json["pick"]
+    );
     assert_eq!(points[11]["refined"], 0.0);
     assert_eq!(json["families"][0]["family"], "cook-torrance");
 

@@ -485,11 +485,35 @@ mod sweep {
 mod supersampling {
     use super::*;
 
+    /// The box average over each pixel of an n×n image from centre samples
+    /// of a k× finer render, in f64.
+    fn dense_mean(scene: &Scene, n: usize, k: usize) -> Vec<[f64; 3]> {
+        let fine = render(
+            scene,
+            &RenderSettings::new(n * k, n * k).with_pixel(PixelMode::Centre),
+        );
+        let mut out = vec![[0.0f64; 3]; n * n];
+        for j in 0..n {
+            for i in 0..n {
+                let sum = &mut out[j * n + i];
+                for b in 0..k {
+                    for a in 0..k {
+                        let p = fine.get(i * k + a, j * k + b);
+                        for c in 0..3 {
+                            sum[c] += f64::from(p[c]) / (k * k) as f64;
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The toolbox's aa (2×2, refined to 8×8 where the 2×2 spread or the
     /// second difference across neighbours says so) against a 32×32 box
     /// average from centre samples of a 32× finer render. Measured at 64² on
     /// a spot-lit ellipsoid standing on the plane, from above and in front:
-    /// RMS 9.1e-4, worst pixel 2.1e-2 at the silhouette, where an 8×8 grid
+    /// RMS 9.5e-4, worst pixel 2.1e-2 at the silhouette, where an 8×8 grid
     /// misjudges coverage by up to 1/16. Bounds: RMS 2e-3, worst 4e-2.
     #[test]
     fn aa_error_against_a_dense_reference() {
@@ -518,36 +542,72 @@ mod supersampling {
             ],
             ..Scene::default()
         };
-        let (n, k) = (64, 32);
+        let n = 64;
         let aa = render(&scene, &RenderSettings::new(n, n));
-        let fine = render(
-            &scene,
-            &RenderSettings::new(n * k, n * k).with_pixel(PixelMode::Centre),
-        );
+        let want = dense_mean(&scene, n, 32);
         let (mut worst, mut sq) = (0.0f64, 0.0f64);
-        for j in 0..n {
-            for i in 0..n {
-                let mut sum = [0.0f64; 3];
-                for b in 0..k {
-                    for a in 0..k {
-                        let p = fine.get(i * k + a, j * k + b);
-                        for c in 0..3 {
-                            sum[c] += f64::from(p[c]);
-                        }
-                    }
-                }
-                let got = aa.get(i, j);
-                for c in 0..3 {
-                    let e = (f64::from(got[c]) - sum[c] / (k * k) as f64).abs();
-                    worst = worst.max(e);
-                    sq += e * e;
-                }
+        for (got, want) in aa.pixels().iter().zip(&want) {
+            for c in 0..3 {
+                let e = (f64::from(got[c]) - want[c]).abs();
+                worst = worst.max(e);
+                sq += e * e;
             }
         }
         let rms = (sq / (3 * n * n) as f64).sqrt();
         println!("toolbox aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
         assert!(rms < 2e-3, "{rms}");
         assert!(worst < 4e-2, "{worst}");
+    }
+
+    /// The refinement thresholds apply on a perceptual scale: a dim spot
+    /// (its pool 0.02 in linear radiance, below both thresholds measured
+    /// linearly) still has its cone edge refined, since in an 8-bit PNG
+    /// that edge spans 40 steps. Measured at 64² against the 32×32 average:
+    /// largest 8-bit error 1 step, 0.34 % of values off; with the same
+    /// thresholds on linear radiance 5 steps, 1.07 % (tried). Bounds: 3
+    /// steps, 0.7 %.
+    #[test]
+    fn dark_edges_are_refined_as_an_8_bit_image_sees_them() {
+        let scene = Scene {
+            plane: true,
+            camera: Camera {
+                view_az: 90.0,
+                view_el: 90.0,
+                extent: 2.0,
+                ..Camera::default()
+            },
+            ambient_light: Vec3::ZERO,
+            lights: vec![Light::Spot {
+                position: Vec3::new(0.0, 3.0, 0.0),
+                direction: -Vec3::Y,
+                half_angle_deg: 30.0,
+                exponent: 0.0,
+                inner_deg: None,
+                color: Vec3::splat(0.025),
+            }],
+            ..Scene::default()
+        };
+        let n = 64;
+        let aa = render(&scene, &RenderSettings::new(n, n));
+        let want = dense_mean(&scene, n, 32);
+        let (mut steps, mut off, mut brightest) = (0u8, 0usize, 0.0f64);
+        for (got, want) in aa.pixels().iter().zip(&want) {
+            for c in 0..3 {
+                let d = shadelab::render::srgb8_exact(got[c])
+                    .abs_diff(shadelab::reference::srgb8_exact(want[c]));
+                steps = steps.max(d);
+                off += usize::from(d > 0);
+                brightest = brightest.max(want[c]);
+            }
+        }
+        let share = off as f64 / (3 * n * n) as f64;
+        println!(
+            "dim spot: brightest {brightest:.3}, 8-bit max {steps}, {:.2}% off",
+            100.0 * share
+        );
+        assert!(brightest < 1.0 / 32.0, "{brightest}: the pool is dim");
+        assert!(steps <= 3, "{steps}");
+        assert!(share < 0.007, "{share}");
     }
 }
 

@@ -27,6 +27,8 @@ pub const SWEPT: [Family; 3] = [Family::SpotPlane, Family::BumpSphere, Family::C
 /// default and infinity never refines.
 pub const FACTORS: [f32; 12] = [
     0.0,
+    1.0 / 32.0,
+    1.0 / 16.0,
     0.125,
     0.25,
     0.5,
@@ -35,10 +37,40 @@ pub const FACTORS: [f32; 12] = [
     4.0,
     8.0,
     16.0,
-    32.0,
-    64.0,
     f32::INFINITY,
 ];
+
+/// How far [`pick`] lets a setting fall behind the most refined one, in
+/// every case: its RMS error by this factor…
+pub const PICK_RMS: f64 = 1.05;
+/// …and its share of 8-bit values off by this much (one point); its
+/// largest 8-bit error not at all.
+pub const PICK_OFF: f64 = 0.01;
+
+/// The sweep's choice: the largest finite factor (the fewest refinements)
+/// whose every case keeps the most refined setting's (the first point's)
+/// largest 8-bit error, an RMS error within [`PICK_RMS`] of its and a
+/// share of values off within [`PICK_OFF`]. Counted in refinements, not
+/// time, so the choice does not depend on the machine's mood. `None`
+/// when no case was swept or not even the finest setting qualifies.
+#[must_use]
+pub fn pick(cases: &[SweepCase]) -> Option<f32> {
+    if cases.is_empty() {
+        return None;
+    }
+    let keeps = |k: usize| {
+        cases.iter().all(|c| {
+            let (best, p) = (&c.points[0], &c.points[k]);
+            p.srgb_max_steps <= best.srgb_max_steps
+                && p.rms_error <= best.rms_error * PICK_RMS
+                && p.srgb_off <= best.srgb_off + PICK_OFF
+        })
+    };
+    (0..FACTORS.len())
+        .rev()
+        .find(|&k| FACTORS[k].is_finite() && keeps(k))
+        .map(|k| FACTORS[k])
+}
 
 /// How a factor is printed.
 #[must_use]
@@ -137,6 +169,8 @@ pub struct SweepReport {
     pub conditions: Conditions,
     pub cases: Vec<SweepCase>,
     pub families: Vec<SweepFamily>,
+    /// [`pick`]'s factor (1 when the default is the rule's choice).
+    pub pick: Option<f32>,
 }
 
 /// Runs the sweep over the plan's cases of the [`SWEPT`] families,
@@ -207,6 +241,7 @@ pub fn sweep(
         results.push(SweepCase { case, points });
     }
     let families = summarise(&results);
+    let pick = pick(&results);
     Ok(SweepReport {
         conditions: Conditions {
             version: env!("CARGO_PKG_VERSION").to_string(),
@@ -217,6 +252,7 @@ pub fn sweep(
         },
         cases: results,
         families,
+        pick,
     })
 }
 
@@ -286,7 +322,7 @@ impl SweepReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "shadelab {} bench --sweep{}: {} threads{}; the toolbox aa's refinement thresholds (spread {:.2e}, bend {:.2e} by default) \
+            "shadelab {} bench --sweep{}: {} threads{}; the toolbox aa's refinement thresholds (spread {:.2e}, bend {:.2e} of √radiance by default) \
              scaled together; errors in linear radiance against the grid reference; times are medians of frames rendered from scratch; \
              * = on the Pareto front of (time, max error)",
             c.version,
@@ -363,6 +399,14 @@ impl SweepReport {
                 );
             }
         }
+        let _ = writeln!(
+            s,
+            "\nthe pick (the fewest refinements keeping, in every case, the ×0 setting's 8-bit max, its RMS error within {:.0}% \
+             and its share of 8-bit values off within {:.0} point): {}",
+            100.0 * (PICK_RMS - 1.0),
+            100.0 * PICK_OFF,
+            self.pick.map_or("none".to_string(), factor_label),
+        );
         s
     }
 }

@@ -259,6 +259,39 @@ fn the_refinement_sweep_orders_its_settings() {
     assert_eq!(front, points.iter().map(|p| p.pareto).collect::<Vec<_>>());
     assert_eq!(report.families.len(), 1);
     assert!(report.table().contains("×1 (the default)"));
+    assert!(report.table().contains("the pick ("));
+    // The pick's rule, on the measured points and on altered ones.
+    use super::sweep::{PICK_OFF, PICK_RMS, pick};
+    assert_eq!(pick(&report.cases), report.pick);
+    let chosen = report.pick.expect("the finest setting always qualifies");
+    let k = FACTORS.iter().position(|&f| f == chosen).expect("a factor");
+    let best = &points[0];
+    assert!(
+        points[k].srgb_max_steps <= best.srgb_max_steps
+            && points[k].rms_error <= best.rms_error * PICK_RMS
+            && points[k].srgb_off <= best.srgb_off + PICK_OFF
+    );
+    let mut cases = report.cases.clone();
+    let finest = cases[0].points[0].clone();
+    for p in &mut cases[0].points {
+        (p.srgb_max_steps, p.rms_error, p.srgb_off) =
+            (finest.srgb_max_steps, finest.rms_error, finest.srgb_off);
+    }
+    let last = FACTORS.len() - 2;
+    assert_eq!(
+        pick(&cases),
+        Some(FACTORS[last]),
+        "never refining is no pick"
+    );
+    cases[0].points[last].srgb_off += 1.1 * PICK_OFF;
+    assert_eq!(pick(&cases), Some(FACTORS[last - 1]));
+    cases[0].points[last - 1].rms_error *= 1.01 * PICK_RMS;
+    assert_eq!(pick(&cases), Some(FACTORS[last - 2]));
+    for p in &mut cases[0].points[1..] {
+        p.srgb_max_steps += 1;
+    }
+    assert_eq!(pick(&cases), Some(0.0));
+    assert_eq!(pick(&[]), None);
     let refused = sweep(
         &Plan {
             quick: true,

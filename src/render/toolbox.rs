@@ -6,7 +6,7 @@
 //! functions as the lab sphere. `centre` is one sample at the pixel centre,
 //! exact wherever the scene has an exact answer. `aa` takes a 2×2 grid and,
 //! where its samples differ by more than [`REFINE_SPREAD`] or its mean
-//! bends away from its neighbours', an 8×8 grid: a supersampled estimate of
+//! bends away from its neighbours' (both on a perceptual scale), an 8×8 grid: a supersampled estimate of
 //! the box filter, not held to `--tolerance` (its error against a 32×32
 //! reference is measured by tests/toolbox.rs).
 
@@ -26,19 +26,32 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A 2×2 pixel whose samples spread by more than this (in any channel) is
-/// refined to 8×8: about half an 8-bit sRGB step in the darks.
-pub const REFINE_SPREAD: f32 = 1.0 / 512.0;
-/// A pixel whose 2×2 mean differs from the average of its two neighbours
-/// (along a row or a column) by more than this is refined too.
-pub const REFINE_BEND: f32 = 1.0 / 256.0;
+/// A 2×2 pixel whose samples spread by more than this (in any channel, on
+/// the [`tone`] scale, where an 8-bit sRGB step is 0.7 to 1.15 × 1/255) is
+/// refined to 8×8: about eight 8-bit steps. A 2×2 grid averages a smooth
+/// gradient well whatever its slope; the spread flags edges and texture.
+/// Chosen with `shadelab bench --sweep` (see [`Refine`]).
+pub const REFINE_SPREAD: f32 = 1.0 / 32.0;
+/// A pixel whose 2×2 mean (on the [`tone`] scale) differs from the average
+/// of its two neighbours (along a row or a column) by more than this is
+/// refined too: curvature, or an edge the 2×2 grid straddled without a
+/// sample on its far side.
+pub const REFINE_BEND: f32 = 1.0 / 16.0;
 const COARSE: usize = 2;
 const FINE: usize = 8;
 
 /// When the toolbox's aa refines a pixel from its 2×2 grid to 8×8: the
-/// spread and the bend above which it does. The default is
-/// ([`REFINE_SPREAD`], [`REFINE_BEND`]); `shadelab bench --sweep` times
-/// and measures it against others.
+/// spread and the bend (on the [`tone`] scale) above which it does. The
+/// default is ([`REFINE_SPREAD`], [`REFINE_BEND`]), the point
+/// `shadelab bench --sweep` picks by its stated rule
+/// ([`crate::bench::sweep::pick`]): the fewest refinements that keep, in
+/// every swept case, the most refined setting's largest 8-bit error, its
+/// RMS error within 5 % and its share of 8-bit values off within one
+/// point. Measured on linear radiance (the toolbox's thresholds until
+/// then, linear 1/512 and 1/256), a setting as coarse would let a 2×2 grid
+/// be up to 28 steps off on lines across a shadowed sphere; on this scale
+/// the darks keep the finer setting's quality and the lesson pictures
+/// render up to 8 times faster than with the linear thresholds.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refine {
     pub spread: f32,
@@ -642,8 +655,20 @@ impl<'a> Toolbox<'a> {
             hi = hi.max(c);
             sum += c;
         });
-        (sum / (COARSE * COARSE) as f32, (hi - lo).max_element())
+        (
+            sum / (COARSE * COARSE) as f32,
+            (tone(hi) - tone(lo)).max_element(),
+        )
     }
+}
+
+/// Radiance on a perceptual scale, where the refinement thresholds apply:
+/// the square root (a gamma of 2: its step is 0.70 to 1.14 times sRGB's
+/// from linear 0.003 to 1, and larger below), so a spread in the darks
+/// counts for as much as the eye and an 8-bit PNG make of it, and one in
+/// the highlights no more.
+fn tone(v: Vec3) -> Vec3 {
+    v.max(Vec3::ZERO).map(f32::sqrt)
 }
 
 /// Visits the n×n sample points of pixel (i, j) of a w×h image, row by row
@@ -1009,8 +1034,12 @@ pub(crate) fn render_into(
                 *s = range;
             }
         });
-    let coarse = film.pixels().to_vec();
-    let at = |i: usize, j: usize| Vec3::from_array(coarse[j * w + i]);
+    let toned: Vec<Vec3> = film
+        .pixels()
+        .iter()
+        .map(|&p| tone(Vec3::from_array(p)))
+        .collect();
+    let at = |i: usize, j: usize| toned[j * w + i];
     let bends = |i: usize, j: usize| {
         let c = at(i, j);
         let bend = |a: Vec3, b: Vec3| (a + b - 2.0 * c).abs().max_element();
