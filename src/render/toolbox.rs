@@ -27,12 +27,12 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A 2×2 pixel whose samples spread by more than this (in any channel, on
-/// the [`tone`] scale, where an 8-bit sRGB step is 0.7 to 1.15 × 1/255) is
+/// the square-root scale, where an 8-bit sRGB step is 0.7 to 1.15 × 1/255) is
 /// refined to 8×8: about eight 8-bit steps. A 2×2 grid averages a smooth
 /// gradient well whatever its slope; the spread flags edges and texture.
 /// Chosen with `shadelab bench --sweep` (see [`Refine`]).
 pub const REFINE_SPREAD: f32 = 1.0 / 32.0;
-/// A pixel whose 2×2 mean (on the [`tone`] scale) differs from the average
+/// A pixel whose 2×2 mean (on the square-root scale) differs from the average
 /// of its two neighbours (along a row or a column) by more than this is
 /// refined too: curvature, or an edge the 2×2 grid straddled without a
 /// sample on its far side.
@@ -41,17 +41,17 @@ const COARSE: usize = 2;
 const FINE: usize = 8;
 
 /// When the toolbox's aa refines a pixel from its 2×2 grid to 8×8: the
-/// spread and the bend (on the [`tone`] scale) above which it does. The
+/// spread and the bend (on the square-root scale) above which it does. The
 /// default is ([`REFINE_SPREAD`], [`REFINE_BEND`]), the point
 /// `shadelab bench --sweep` picks by its stated rule
 /// ([`crate::bench::sweep::pick`]): the fewest refinements that keep, in
 /// every swept case, the most refined setting's largest 8-bit error, its
 /// RMS error within 5 % and its share of 8-bit values off within one
-/// point. Measured on linear radiance (the toolbox's thresholds until
-/// then, linear 1/512 and 1/256), a setting as coarse would let a 2×2 grid
-/// be up to 28 steps off on lines across a shadowed sphere; on this scale
-/// the darks keep the finer setting's quality and the lesson pictures
-/// render up to 8 times faster than with the linear thresholds.
+/// point. The same numbers on linear radiance (the toolbox's scale until
+/// then, with thresholds of 1/512 and 1/256) leave a 2×2 grid on dim edges,
+/// up to 27 8-bit steps off a supersampled reference in a lesson's
+/// picture; on this scale the lesson pictures keep the old thresholds'
+/// quality and render up to 8 times faster (README, "bench --sweep").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Refine {
     pub spread: f32,
