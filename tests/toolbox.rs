@@ -559,6 +559,79 @@ mod supersampling {
         assert!(worst < 4e-2, "{worst}");
     }
 
+    /// Meshes take the same adaptive aa (2×2, 8×8 where the 2×2 grid sees an
+    /// edge: the silhouette, the mesh against the plane, facets), through
+    /// the rasteriser strip by strip. A flat-shaded ico:2 on the plane, lit
+    /// by a spot, from above and in front, at 64² against the 32×32 average:
+    /// measured worst 1.8e-2, RMS 1.4e-3 (facet edges whose jump is below the
+    /// thresholds keep their 2×2 grid); the uniform 4×4 grid the mesh path
+    /// took before, 3.4e-2 and 2.7e-3. Bounds: worst 2.5e-2, RMS 2e-3, and
+    /// both under ¾ of the 4×4 grid's.
+    #[test]
+    fn meshes_refine_their_edges() {
+        use shadelab::render::MeshSpec;
+        use shadelab::render::mesh::Shading;
+        let scene = Scene {
+            plane: true,
+            camera: Camera {
+                view_az: 90.0,
+                view_el: 50.0,
+                extent: 1.8,
+                ..Camera::default()
+            },
+            object: Object {
+                mesh: Some(MeshSpec {
+                    mesh: "ico:2".to_string(),
+                    shading: Shading::Flat,
+                    renormalize: true,
+                }),
+                ..Object::default()
+            },
+            lights: vec![
+                Light::Spot {
+                    position: Vec3::new(1.0, 3.0, 1.0),
+                    direction: Vec3::new(-0.3, -1.0, -0.3).normalize(),
+                    half_angle_deg: 30.0,
+                    exponent: 2.0,
+                    inner_deg: Some(20.0),
+                    color: Vec3::ONE,
+                },
+                Light::from_az_el(150.0, 40.0, Vec3::splat(0.3)),
+            ],
+            ..Scene::default()
+        };
+        let n = 64;
+        let aa = render(&scene, &RenderSettings::new(n, n));
+        let want = dense_mean(&scene, n, 32);
+        let (mut worst, mut sq) = (0.0f64, 0.0f64);
+        for (got, want) in aa.pixels().iter().zip(&want) {
+            for c in 0..3 {
+                let e = (f64::from(got[c]) - want[c]).abs();
+                worst = worst.max(e);
+                sq += e * e;
+            }
+        }
+        let rms = (sq / (3 * n * n) as f64).sqrt();
+        println!("mesh aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
+        let uniform = dense_mean(&scene, n, 4);
+        let (mut worst4, mut sq4) = (0.0f64, 0.0f64);
+        for (got, want) in uniform.iter().zip(&want) {
+            for c in 0..3 {
+                let e = (got[c] - want[c]).abs();
+                worst4 = worst4.max(e);
+                sq4 += e * e;
+            }
+        }
+        let rms4 = (sq4 / (3 * n * n) as f64).sqrt();
+        println!("uniform 4×4 vs 32×32: worst {worst4:.2e}, RMS {rms4:.2e}");
+        assert!(
+            worst < 0.75 * worst4 && rms < 0.75 * rms4,
+            "no better than 4×4"
+        );
+        assert!(rms < 2e-3, "{rms}");
+        assert!(worst < 2.5e-2, "{worst}");
+    }
+
     /// The refinement thresholds apply on a perceptual scale: a dim spot
     /// (its pool 0.02 in linear radiance, below both thresholds measured
     /// linearly) still has its cone edge refined, since in an 8-bit PNG

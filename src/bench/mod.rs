@@ -594,9 +594,6 @@ fn settings_of(c: Competitor, case: &Case) -> String {
                 crate::render::DEFAULT_TOLERANCE
             )
         }
-        Competitor::Adaptive if case.scene.object.mesh.is_some() => {
-            "--pixel aa (the G-buffer's 4×4)".to_string()
-        }
         Competitor::Adaptive => "--pixel aa (2×2, 8×8 where needed)".to_string(),
     }
 }

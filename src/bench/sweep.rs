@@ -2,7 +2,8 @@
 //! against run time and error.
 //!
 //! Where the toolbox cannot locate what makes a pixel hard (a bump map's
-//! highlights, a spot light's cone edge on a lit plane, a microfacet lobe),
+//! highlights, a spot light's cone edge on a lit plane, a microfacet lobe,
+//! a mesh's silhouette and facets),
 //! its aa takes a 2×2 grid per pixel and an 8×8 grid where the 2×2 samples
 //! spread, or the pixel's mean bends away from its neighbours', by more
 //! than two thresholds ([`Refine`]). Their defaults are a choice of a point
@@ -19,9 +20,15 @@ use super::{
 use crate::render::Refine;
 use serde::Serialize;
 
-/// The families whose aa the thresholds decide (meshes take the G-buffer's
-/// fixed grid, the lab sphere its error bound).
-pub const SWEPT: [Family; 3] = [Family::SpotPlane, Family::BumpSphere, Family::CookTorrance];
+/// The families whose aa the thresholds decide (the lab sphere's is its
+/// error bound).
+pub const SWEPT: [Family; 5] = [
+    Family::SpotPlane,
+    Family::BumpSphere,
+    Family::MeshGouraud,
+    Family::MeshPhong,
+    Family::CookTorrance,
+];
 
 /// The factors both thresholds are scaled by, finest first; 1 is the
 /// default and infinity never refines.

@@ -59,20 +59,37 @@ fn supersampling_converges_to_the_exact_reference() {
     assert!(supersample(&scene, 3, 2, 1, &mut out, |v| v).is_err());
 }
 
-/// A mesh's 4×4 grid is the renderer's aa mesh image (the same rasteriser
-/// at the same samples), to the rounding of the mean.
+/// The mesh grids are the mesh renderer's samples: one a pixel is its
+/// centre mode exactly, and every aa pixel is the mean of its 2×2 grid or,
+/// where the aa refined it, of its 8×8 grid (to the rounding of the mean),
+/// some pixels the one and some the other.
 #[test]
 fn mesh_grid_is_the_mesh_renderer() {
     let scene = mesh_scene("ico:2", Shading::Phong);
     let (w, h) = (48, 40);
-    let film = render(&scene, &RenderSettings::new(w, h));
-    let mut out = vec![[0.0f32; 3]; w * h];
-    supersample(&scene, w, h, 4, &mut out, |v| v.map(|c| c as f32)).expect("renders");
-    let (max, _) = errors(
-        film.pixels(),
-        &out.iter().map(|p| p.map(f64::from)).collect::<Vec<_>>(),
+    let grid = |n: usize| {
+        let mut out = vec![[0.0f32; 3]; w * h];
+        supersample(&scene, w, h, n, &mut out, |v| v.map(|c| c as f32)).expect("renders");
+        out
+    };
+    let centre = render(
+        &scene,
+        &RenderSettings::new(w, h).with_pixel(crate::render::PixelMode::Centre),
     );
-    assert!(max < 1e-6, "{max}");
+    assert_eq!(centre.pixels(), grid(1).as_slice());
+    let film = render(&scene, &RenderSettings::new(w, h));
+    let (coarse, fine) = (grid(2), grid(8));
+    let near = |a: &[f32; 3], b: &[f32; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+    let (mut two, mut eight) = (0, 0);
+    for ((p, c), f) in film.pixels().iter().zip(&coarse).zip(&fine) {
+        match (near(p, c), near(p, f)) {
+            (true, false) => two += 1,
+            (false, true) => eight += 1,
+            (true, true) => {}
+            (false, false) => panic!("{p:?} is neither grid's mean: {c:?}, {f:?}"),
+        }
+    }
+    assert!(two > 100 && eight > 50, "2×2: {two}, 8×8: {eight}");
 }
 
 #[test]

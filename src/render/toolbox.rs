@@ -14,7 +14,7 @@ use super::camera::{CameraFrame, Ray};
 use super::geometry::{
     HIGH_POLY, NormalTransform, PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane,
 };
-use super::mesh::{GBuffer, Mesh, MeshKind, RasterOptions, Shading, rasterize};
+use super::mesh::{Fragment, Mesh, MeshKind, PixelMask, RasterOptions, Shading, rasterize_masked};
 use super::texture::{
     AlbedoTexture, Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame, sphere_uv,
 };
@@ -721,103 +721,251 @@ fn hit_triangle_bary(ray: &Ray, [a, b, c]: [DVec3; 3]) -> Option<(f64, f64, f64)
     (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 1e-9).then_some((t, u, v))
 }
 
-/// Sub-samples per pixel side for meshes in aa mode.
-const MESH_SUB: usize = 4;
+/// A strip of a mesh image is rasterised at a time, at most this many
+/// samples (64 bytes or so each), so that no image size or grid needs a
+/// G-buffer of the whole picture.
+const STRIP_SAMPLES: usize = 1 << 20;
 
-/// A mesh scene: the rasteriser's G-buffer at `MESH_SUB`² samples per pixel
-/// (1 in centre mode), each sample depth-tested against the plane's ray hit
-/// and shaded: Gouraud from the vertex colours, flat and Phong per sample.
-fn render_mesh(tb: &Toolbox<'_>, settings: &RenderSettings, film: &mut Film) -> RenderStats {
-    let (w, h) = (settings.width, settings.height);
-    let sub = match settings.pixel {
-        PixelMode::Centre => 1,
-        PixelMode::Aa => MESH_SUB,
-    };
-    let background = tb.scene.background.to_array();
-    if mesh_grid(tb, w, h, sub, film.pixels_mut(), |sum| {
-        (sum / (sub * sub) as f32).to_array()
-    })
-    .is_err()
-    {
-        film.pixels_mut().fill(background);
-        return RenderStats::default();
+/// A mesh as the toolbox shades it: the rasteriser's options, the
+/// Gouraud vertex colours (lit once per vertex), and each sample depth-tested
+/// against the plane's ray hit.
+struct MeshView<'t, 'a> {
+    tb: &'t Toolbox<'a>,
+    mesh: &'t Mesh,
+    shading: Shading,
+    renormalize: bool,
+    colors: Vec<Vec3>,
+}
+
+impl<'t, 'a> MeshView<'t, 'a> {
+    fn new(tb: &'t Toolbox<'a>) -> Result<Self, String> {
+        let Some(mesh) = &tb.maps.mesh else {
+            return Err("the scene has no mesh loaded".to_string());
+        };
+        let spec = tb.scene.object.mesh.as_ref();
+        let shading = spec.map_or(Shading::Phong, |m| m.shading);
+        // Gouraud: the lighting at every vertex, once.
+        let colors = if shading == Shading::Gouraud {
+            mesh.positions
+                .par_iter()
+                .zip(&mesh.normals)
+                .map(|(&p, &n)| tb.shade(&tb.mesh_hit(p.as_dvec3(), n)))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ok(MeshView {
+            tb,
+            mesh,
+            shading,
+            renormalize: spec.is_none_or(|m| m.renormalize),
+            colors,
+        })
     }
-    RenderStats {
-        samples: (w * h * sub * sub) as u64,
-        hard_pixels: 0,
+
+    /// Lo of the sample at image-plane (x, y) whose fragment (if any) is
+    /// `frag`: the mesh where it is nearer than the plane.
+    fn sample(&self, frag: Option<&Fragment>, x: f64, y: f64) -> Vec3 {
+        let (tb, f) = (self.tb, self.tb.frame());
+        let ray = f.ray(x, y);
+        let plane = if tb.scene.plane {
+            hit_plane(&ray).and_then(|t| f.project(ray.at(t)).map(|q| (q.depth, t)))
+        } else {
+            None
+        };
+        match (frag, plane) {
+            (Some(fr), pl) if pl.is_none_or(|(d, _)| fr.depth <= d) => {
+                if self.shading == Shading::Gouraud {
+                    fr.color
+                } else {
+                    tb.shade(&tb.mesh_hit(fr.position, fr.normal))
+                }
+            }
+            (_, Some((_, t))) => tb.shade(&tb.plane_hit(&ray, t)),
+            _ => tb.scene.background,
+        }
+    }
+
+    /// Rasterises the pixels `wanted` flags (every pixel when `None`) of a
+    /// w×h image at `sub`×`sub` samples, strip by strip, and writes
+    /// `put((i, j), samples)` to `out[j·w + i]`, where `samples` visits the
+    /// pixel's sub² (x, y, Lo) in [`for_grid`]'s order (pixels in parallel).
+    /// Returns the number of pixels done.
+    fn grid<P: Send>(
+        &self,
+        (w, h): (usize, usize),
+        sub: usize,
+        wanted: Option<&[bool]>,
+        out: &mut [P],
+        put: impl Fn((usize, usize), &mut dyn Iterator<Item = Vec3>) -> P + Sync,
+    ) -> Result<usize, String> {
+        let f = *self.tb.frame();
+        let opts = RasterOptions {
+            shading: self.shading,
+            renormalize: self.renormalize,
+            vertex_colors: (self.shading == Shading::Gouraud).then_some(self.colors.as_slice()),
+            cull_back_faces: true,
+        };
+        let per = sub * sub;
+        let flagged =
+            |j: usize| wanted.map_or(w, |m| m[j * w..(j + 1) * w].iter().filter(|&&b| b).count());
+        let (mut packed, mut mask, mut done) = (Vec::new(), Vec::new(), 0);
+        let mut r0 = 0;
+        while r0 < h {
+            // As many rows as fit the strip's budget (one at least).
+            let (mut r1, mut n) = (r0, 0);
+            while r1 < h {
+                let more = flagged(r1);
+                if r1 > r0 && (n + more) * per > STRIP_SAMPLES {
+                    break;
+                }
+                n += more;
+                r1 += 1;
+            }
+            let rows = r0..r1;
+            r0 = r1;
+            if n == 0 {
+                continue;
+            }
+            mask.clear();
+            match wanted {
+                Some(m) => mask.extend_from_slice(&m[rows.start * w..rows.end * w]),
+                None => mask.resize(rows.len() * w, true),
+            }
+            let strip = PixelMask {
+                rows: rows.clone(),
+                flags: &mask,
+            };
+            rasterize_masked(self.mesh, &f, (w, h), sub, &opts, strip, &mut packed)
+                .map_err(|e| e.to_string())?;
+            let pixels: Vec<usize> = mask
+                .iter()
+                .enumerate()
+                .filter(|&(_, &m)| m)
+                .map(|(k, _)| rows.start * w + k)
+                .collect();
+            let values: Vec<P> = pixels
+                .par_iter()
+                .zip(packed.par_chunks(per))
+                .map(|(&p, frags)| {
+                    let (i, j) = (p % w, p / w);
+                    let mut k = 0;
+                    let mut samples = std::iter::from_fn(|| {
+                        (k < per).then(|| {
+                            let (a, b) = (k % sub, k / sub);
+                            k += 1;
+                            let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
+                            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
+                            self.sample(frags[b * sub + a].as_ref(), x, y)
+                        })
+                    });
+                    put((i, j), &mut samples)
+                })
+                .collect();
+            done += pixels.len();
+            for (p, v) in pixels.into_iter().zip(values) {
+                out[p] = v;
+            }
+        }
+        Ok(done)
     }
 }
 
-/// Rasterises the mesh at `sub`×`sub` samples per pixel, shades every
-/// sample and writes `put(Σ samples)` to each of the w×h pixels of `out`
-/// (rows in parallel).
-fn mesh_grid<P: Send>(
+/// A mesh scene. Centre mode: one sample a pixel. aa: as the toolbox's
+/// other scenes, a 2×2 grid per pixel and an 8×8 grid where the 2×2
+/// samples spread or the pixel's mean bends away from its neighbours' (on
+/// the square-root scale, thresholds `refine`): silhouettes, depth edges
+/// against the plane, facet edges under flat shading, highlights a 2×2 grid
+/// does not resolve. Gouraud lights only the vertices.
+fn render_mesh(
     tb: &Toolbox<'_>,
-    w: usize,
-    h: usize,
-    sub: usize,
-    out: &mut [P],
-    put: impl Fn(Vec3) -> P + Sync,
-) -> Result<(), String> {
-    let Some(mesh) = &tb.maps.mesh else {
-        return Err("the scene has no mesh loaded".to_string());
-    };
-    let spec = tb.scene.object.mesh.as_ref();
-    let shading = spec.map_or(Shading::Phong, |m| m.shading);
-    let renormalize = spec.is_none_or(|m| m.renormalize);
-    let f = *tb.frame();
-    // Gouraud: the lighting at every vertex, once.
-    let colors: Vec<Vec3> = if shading == Shading::Gouraud {
-        mesh.positions
-            .par_iter()
-            .zip(&mesh.normals)
-            .map(|(&p, &n)| tb.shade(&tb.mesh_hit(p.as_dvec3(), n)))
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let mut gbuffer = GBuffer::new();
-    let opts = RasterOptions {
-        shading,
-        renormalize,
-        vertex_colors: (shading == Shading::Gouraud).then_some(colors.as_slice()),
-        cull_back_faces: true,
-    };
-    rasterize(mesh, &f, w, h, sub, &opts, &mut gbuffer).map_err(|e| e.to_string())?;
-    let gb = &gbuffer;
-    out[..w * h]
-        .par_chunks_mut(w.max(1))
-        .enumerate()
-        .for_each(|(j, row)| {
-            for (i, px) in row.iter_mut().enumerate() {
-                let mut sum = Vec3::ZERO;
-                for_grid(&f, (i, j), (w, h), sub, |(a, b), x, y| {
-                    let frag = gb.get(i * sub + a, j * sub + b);
-                    let ray = f.ray(x, y);
-                    let plane = if tb.scene.plane {
-                        hit_plane(&ray).and_then(|t| {
-                            let p = ray.at(t);
-                            f.project(p).map(|q| (q.depth, t))
-                        })
-                    } else {
-                        None
-                    };
-                    sum += match (frag, plane) {
-                        (Some(fr), pl) if pl.is_none_or(|(d, _)| fr.depth <= d) => {
-                            if shading == Shading::Gouraud {
-                                fr.color
-                            } else {
-                                tb.shade(&tb.mesh_hit(fr.position, fr.normal))
-                            }
-                        }
-                        (_, Some((_, t))) => tb.shade(&tb.plane_hit(&ray, t)),
-                        _ => tb.scene.background,
-                    };
-                });
-                *px = put(sum);
+    settings: &RenderSettings,
+    film: &mut Film,
+    refine: Refine,
+) -> RenderStats {
+    let (w, h) = (settings.width, settings.height);
+    let background = tb.scene.background.to_array();
+    let result = MeshView::new(tb).and_then(|view| match settings.pixel {
+        PixelMode::Centre => view
+            .grid((w, h), 1, None, film.pixels_mut(), |_, s| {
+                s.next().unwrap_or(Vec3::ZERO).to_array()
+            })
+            .map(|n| (n as u64, 0)),
+        PixelMode::Aa => {
+            let mut coarse = vec![(Vec3::ZERO, 0.0f32); w * h];
+            view.grid((w, h), COARSE, None, &mut coarse, |_, s| spread_mean(s))?;
+            let spread: Vec<f32> = coarse.iter().map(|c| c.1).collect();
+            for (px, c) in film.pixels_mut().iter_mut().zip(&coarse) {
+                *px = c.0.to_array();
             }
-        });
-    Ok(())
+            let flags = refine_flags(film.pixels(), &spread, (w, h), refine);
+            let n = view.grid((w, h), FINE, Some(&flags), film.pixels_mut(), |_, s| {
+                (s.fold(Vec3::ZERO, |a, v| a + v) / (FINE * FINE) as f32).to_array()
+            })?;
+            Ok(((w * h * COARSE * COARSE + n * FINE * FINE) as u64, n as u64))
+        }
+    });
+    match result {
+        Ok((samples, hard_pixels)) => RenderStats {
+            samples,
+            hard_pixels,
+        },
+        Err(_) => {
+            // Only a mesh that failed to load gets here, and the scene's
+            // checks refuse those before a render.
+            film.pixels_mut().fill(background);
+            RenderStats::default()
+        }
+    }
+}
+
+/// The mean of a pixel's samples and their spread on the square-root
+/// scale (the largest channel range of [`tone`]).
+fn spread_mean(samples: &mut dyn Iterator<Item = Vec3>) -> (Vec3, f32) {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    let (mut sum, mut n) = (Vec3::ZERO, 0u32);
+    for c in samples {
+        lo = lo.min(c);
+        hi = hi.max(c);
+        sum += c;
+        n += 1;
+    }
+    (sum / n.max(1) as f32, (tone(hi) - tone(lo)).max_element())
+}
+
+/// Which pixels of a w×h image of coarse means `pixels` (with their
+/// samples' `spread`) the aa refines: a spread above `refine.spread`, or a
+/// mean that bends away from the average of its two neighbours along a row
+/// or a column by more than `refine.bend` (both on the [`tone`] scale: an
+/// edge the coarse grid straddled without a sample on its far side).
+fn refine_flags(
+    pixels: &[[f32; 3]],
+    spread: &[f32],
+    (w, h): (usize, usize),
+    refine: Refine,
+) -> Vec<bool> {
+    let toned: Vec<Vec3> = pixels.iter().map(|&p| tone(Vec3::from_array(p))).collect();
+    let at = |i: usize, j: usize| toned[j * w + i];
+    (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k % w, k / w);
+            let c = at(i, j);
+            let bend = |a: Vec3, b: Vec3| (a + b - 2.0 * c).abs().max_element();
+            let x = if i > 0 && i + 1 < w {
+                bend(at(i - 1, j), at(i + 1, j))
+            } else {
+                0.0
+            };
+            let y = if j > 0 && j + 1 < h {
+                bend(at(i, j - 1), at(i, j + 1))
+            } else {
+                0.0
+            };
+            spread[k] > refine.spread || x.max(y) > refine.bend
+        })
+        .collect()
 }
 
 /// The largest `n` of [`supersample`]: 4096 samples a pixel.
@@ -857,12 +1005,12 @@ pub fn supersample<P: Send>(
     let tb = Toolbox::new(scene, &maps);
     let inv = 1.0 / (n * n) as f64;
     if maps.mesh.is_some() {
-        // A mesh pixel's n² samples sum in f32 (at most 4096 terms of one
-        // image's radiance: a relative rounding below 1e-4 of the maximum)
-        // before the mean is taken in f64.
-        return mesh_grid(&tb, width, height, n, out, |sum| {
-            put((sum.as_dvec3() * inv).to_array())
-        });
+        let view = MeshView::new(&tb)?;
+        return view
+            .grid((width, height), n, None, out, |_, s| {
+                put((s.fold(DVec3::ZERO, |a, v| a + v.as_dvec3()) * inv).to_array())
+            })
+            .map(|_| ());
     }
     let f = *tb.frame();
     out[..width * height]
@@ -1003,7 +1151,7 @@ pub(crate) fn render_into(
     let tb = Toolbox::new(scene, maps);
     let (w, h) = (settings.width, settings.height);
     if tb.maps.mesh.is_some() {
-        return render_mesh(&tb, settings, film);
+        return render_mesh(&tb, settings, film, refine);
     }
     let samples = AtomicU64::new(0);
     let f = *tb.frame();
@@ -1034,27 +1182,7 @@ pub(crate) fn render_into(
                 *s = range;
             }
         });
-    let toned: Vec<Vec3> = film
-        .pixels()
-        .iter()
-        .map(|&p| tone(Vec3::from_array(p)))
-        .collect();
-    let at = |i: usize, j: usize| toned[j * w + i];
-    let bends = |i: usize, j: usize| {
-        let c = at(i, j);
-        let bend = |a: Vec3, b: Vec3| (a + b - 2.0 * c).abs().max_element();
-        let x = if i > 0 && i + 1 < w {
-            bend(at(i - 1, j), at(i + 1, j))
-        } else {
-            0.0
-        };
-        let y = if j > 0 && j + 1 < h {
-            bend(at(i, j - 1), at(i, j + 1))
-        } else {
-            0.0
-        };
-        x.max(y) > refine.bend
-    };
+    let flags = refine_flags(film.pixels(), &spread, (w, h), refine);
     let refined = AtomicU64::new(0);
     film.pixels_mut()
         .par_chunks_mut(w.max(1))
@@ -1062,7 +1190,7 @@ pub(crate) fn render_into(
         .for_each(|(j, row)| {
             let mut n = 0;
             for (i, px) in row.iter_mut().enumerate() {
-                if spread[j * w + i] > refine.spread || bends(i, j) {
+                if flags[j * w + i] {
                     *px = tb.grid_mean(i, j, w, h, FINE).to_array();
                     n += 1;
                 }

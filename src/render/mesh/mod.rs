@@ -22,8 +22,8 @@ mod raster;
 
 pub use geometry::{CUBE_HALF, MAX_ICO_LEVEL, MAX_UV_SEGMENTS, Mesh, MeshError, MeshKind};
 pub use raster::{
-    Fragment, GBuffer, MAX_SAMPLES, MAX_SAMPLES_PER_SIDE, RasterError, RasterOptions, Shading,
-    rasterize,
+    Fragment, GBuffer, MAX_SAMPLES, MAX_SAMPLES_PER_SIDE, PixelMask, RasterError, RasterOptions,
+    Shading, rasterize, rasterize_masked,
 };
 
 #[cfg(test)]

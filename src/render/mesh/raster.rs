@@ -323,6 +323,106 @@ pub fn rasterize(
     out: &mut GBuffer,
 ) -> Result<(), RasterError> {
     let (ws, hs) = sample_size(width_px, height_px, sub)?;
+    raster(
+        mesh,
+        frame,
+        (ws, hs),
+        sub,
+        opts,
+        Target::Full(out, width_px, height_px),
+    )
+}
+
+/// [`rasterize`] for only some pixels of a `width_px`×`height_px` image,
+/// those `mask` flags among its rows. The `sub`² fragments of the k-th flagged pixel
+/// (counting row by row) are `out[k·sub² ..][.. sub²]`, its sample rows from
+/// the top, exactly the fragments [`rasterize`] gives those samples. `out`
+/// is cleared and sized; returns the number of flagged pixels. For
+/// adaptive sampling (a fine grid only where a coarse one saw an edge) and
+/// for images whose whole G-buffer would be too large (strip by strip).
+///
+/// # Errors
+/// A zero size or sub-grid, `rows` outside the image, a mask of the wrong
+/// length, more than [`MAX_SAMPLES`] samples flagged, or what
+/// [`rasterize`] refuses of the mesh and the options.
+pub fn rasterize_masked(
+    mesh: &Mesh,
+    frame: &CameraFrame,
+    (width_px, height_px): (usize, usize),
+    sub: usize,
+    opts: &RasterOptions<'_>,
+    PixelMask { rows, flags: mask }: PixelMask<'_>,
+    out: &mut Vec<Option<Fragment>>,
+) -> Result<usize, RasterError> {
+    let flagged = mask.iter().filter(|&&m| m).count();
+    let size_err = RasterError::Size {
+        width: width_px,
+        height: height_px,
+        sub,
+    };
+    let (ws, hs) = match (width_px.checked_mul(sub), height_px.checked_mul(sub)) {
+        (Some(w), Some(h))
+            if w > 0
+                && h > 0
+                && rows.start <= rows.end
+                && rows.end <= height_px
+                && Some(mask.len()) == rows.len().checked_mul(width_px) =>
+        {
+            (w, h)
+        }
+        _ => return Err(size_err),
+    };
+    if flagged
+        .checked_mul(sub * sub)
+        .is_none_or(|n| n > MAX_SAMPLES)
+    {
+        return Err(size_err);
+    }
+    out.clear();
+    out.resize(flagged * sub * sub, None);
+    raster(
+        mesh,
+        frame,
+        (ws, hs),
+        sub,
+        opts,
+        Target::Masked { rows, mask, out },
+    )?;
+    Ok(flagged)
+}
+
+/// Which pixels [`rasterize_masked`] rasterises: those `flags` marks
+/// among pixel rows `rows` (`rows.len()` rows of the image's width,
+/// row-major).
+#[derive(Debug, Clone)]
+pub struct PixelMask<'a> {
+    pub rows: std::ops::Range<usize>,
+    pub flags: &'a [bool],
+}
+
+/// Where [`raster`] writes.
+enum Target<'a> {
+    /// A whole G-buffer of width×height pixels.
+    Full(&'a mut GBuffer, usize, usize),
+    /// Flagged pixels of some pixel rows only, packed (see
+    /// [`rasterize_masked`]).
+    Masked {
+        rows: std::ops::Range<usize>,
+        mask: &'a [bool],
+        out: &'a mut Vec<Option<Fragment>>,
+    },
+}
+
+/// The rasteriser behind [`rasterize`] and [`rasterize_masked`], for a
+/// sample grid of `ws`×`hs`.
+fn raster(
+    mesh: &Mesh,
+    frame: &CameraFrame,
+    (ws, hs): (usize, usize),
+    sub: usize,
+    opts: &RasterOptions<'_>,
+    mut target: Target<'_>,
+) -> Result<(), RasterError> {
     mesh.validate()?;
     let colors = match (opts.shading, opts.vertex_colors) {
         (Shading::Gouraud, Some(c)) if c.len() == mesh.positions.len() => c,
@@ -334,7 +434,9 @@ pub fn rasterize(
         }
         _ => &[],
     };
-    out.resize(width_px, height_px, sub)?;
+    if let Target::Full(out, w, h) = &mut target {
+        out.resize(*w, *h, sub)?;
+    }
 
     // 1. Project every vertex once, so shared corners are bit-identical.
     let eye = frame.eye();
@@ -429,14 +531,22 @@ pub fn rasterize(
         .map(|t| mesh.face_normal(t).map(DVec3::as_vec3))
         .collect();
 
-    // 3. Bin by bands of rows, keeping mesh order within each band.
-    let bands = hs.div_ceil(BAND);
+    // 3. Bin by bands of rows, keeping mesh order within each band. A
+    //    masked target's bands hold whole pixel rows, so that each band's
+    //    packed fragments are one slice.
+    //    Only the sample rows the target wants, from `first` on.
+    let (band_rows, first, end) = match &target {
+        Target::Full(..) => (BAND, 0, hs),
+        Target::Masked { rows, .. } => (sub * BAND.div_ceil(sub), rows.start * sub, rows.end * sub),
+    };
+    let bands = (end - first).div_ceil(band_rows);
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands];
     for (k, t) in tris.iter().enumerate() {
-        if face[t.triangle as usize].is_none() {
+        if face[t.triangle as usize].is_none() || t.rows.1 < first || t.rows.0 >= end {
             continue;
         }
-        for bin in &mut bins[t.rows.0 / BAND..=t.rows.1 / BAND] {
+        let (lo, hi) = (t.rows.0.max(first) - first, t.rows.1.min(end - 1) - first);
+        for bin in &mut bins[lo / band_rows..=hi / band_rows] {
             bin.push(k as u32);
         }
     }
@@ -478,37 +588,117 @@ pub fn rasterize(
     };
 
     // 4. Fill each band: coverage, interpolation, depth test.
-    out.samples
-        .par_chunks_mut(BAND * ws)
-        .zip(bins.par_iter())
-        .enumerate()
-        .for_each(|(band, (rows, bin))| {
-            let r_lo = band * BAND;
-            let r_hi = r_lo + rows.len() / ws - 1;
-            for &k in bin {
-                let st = &tris[k as usize];
-                for r in st.rows.0.max(r_lo)..=st.rows.1.min(r_hi) {
-                    for c in st.cols.0..=st.cols.1 {
-                        let p = DVec2::new(c as f64 + 0.5, r as f64 + 0.5);
-                        let Some(lambda) = coverage(st, p) else {
-                            continue;
-                        };
-                        let (mu, depth) = if perspective {
-                            let w = DVec3::from(st.depth.map(|d| 1.0 / d)) * lambda;
-                            let sum = w.x + w.y + w.z;
-                            (w / sum, 1.0 / sum)
-                        } else {
-                            (lambda, lambda.dot(DVec3::from(st.depth)))
-                        };
-                        let slot = &mut rows[(r - r_lo) * ws + c];
-                        if slot.is_none_or(|f| depth < f.depth) {
-                            *slot = Some(fragment(st, mu, depth));
-                        }
-                    }
+    match target {
+        Target::Full(out, ..) => out
+            .samples
+            .par_chunks_mut(BAND * ws)
+            .zip(bins.par_iter())
+            .enumerate()
+            .for_each(|(band, (rows, bin))| {
+                let r_lo = band * BAND;
+                let r_hi = r_lo + rows.len() / ws - 1;
+                fill_band(
+                    &tris,
+                    perspective,
+                    &fragment,
+                    (r_lo, r_hi),
+                    bin,
+                    rows,
+                    &|r, c| Some((r - r_lo) * ws + c),
+                );
+            }),
+        Target::Masked { mask, out, .. } => {
+            let (w, per, band_px) = (ws / sub, sub * sub, band_rows / sub);
+            // The packed index of each flagged pixel, and where each band's
+            // slice begins.
+            let mut index = vec![u32::MAX; mask.len()];
+            let mut starts = Vec::with_capacity(bands + 1);
+            let mut n = 0usize;
+            for (k, (ix, &m)) in index.iter_mut().zip(mask).enumerate() {
+                if k % (w * band_px) == 0 {
+                    starts.push(n);
+                }
+                if m {
+                    *ix = n as u32;
+                    n += 1;
                 }
             }
-        });
+            starts.resize(bands, n);
+            starts.push(n);
+            let mut slices = Vec::with_capacity(bands);
+            let mut rest = out.as_mut_slice();
+            for pair in starts.windows(2) {
+                let (band, tail) = rest.split_at_mut((pair[1] - pair[0]) * per);
+                slices.push((pair[0], band));
+                rest = tail;
+            }
+            let index = &index;
+            slices
+                .into_par_iter()
+                .zip(bins.par_iter())
+                .enumerate()
+                .for_each(|(band, ((start, slice), bin))| {
+                    if slice.is_empty() {
+                        return;
+                    }
+                    let r_lo = first + band * band_rows;
+                    let r_hi = (r_lo + band_rows).min(end) - 1;
+                    fill_band(
+                        &tris,
+                        perspective,
+                        &fragment,
+                        (r_lo, r_hi),
+                        bin,
+                        slice,
+                        &|r, c| {
+                            let k = index[((r - first) / sub) * w + c / sub];
+                            (k != u32::MAX)
+                                .then(|| (k as usize - start) * per + (r % sub) * sub + c % sub)
+                        },
+                    );
+                });
+        }
+    }
     Ok(())
+}
+
+/// Rasterises the triangles `bin` lists over sample rows `r_lo ..= r_hi`
+/// into `out`, where `slot(r, c)` says where sample (c, r) goes (`None`:
+/// not wanted): coverage, interpolation, the depth test.
+fn fill_band<S: Fn(usize, usize) -> Option<usize>>(
+    tris: &[ScreenTri],
+    perspective: bool,
+    fragment: &impl Fn(&ScreenTri, DVec3, f64) -> Fragment,
+    (r_lo, r_hi): (usize, usize),
+    bin: &[u32],
+    out: &mut [Option<Fragment>],
+    slot: &S,
+) {
+    for &k in bin {
+        let st = &tris[k as usize];
+        for r in st.rows.0.max(r_lo)..=st.rows.1.min(r_hi) {
+            for c in st.cols.0..=st.cols.1 {
+                let Some(at) = slot(r, c) else {
+                    continue;
+                };
+                let p = DVec2::new(c as f64 + 0.5, r as f64 + 0.5);
+                let Some(lambda) = coverage(st, p) else {
+                    continue;
+                };
+                let (mu, depth) = if perspective {
+                    let w = DVec3::from(st.depth.map(|d| 1.0 / d)) * lambda;
+                    let sum = w.x + w.y + w.z;
+                    (w / sum, 1.0 / sum)
+                } else {
+                    (lambda, lambda.dot(DVec3::from(st.depth)))
+                };
+                let slot = &mut out[at];
+                if slot.is_none_or(|f| depth < f.depth) {
+                    *slot = Some(fragment(st, mu, depth));
+                }
+            }
+        }
+    }
 }
 
 /// Orients and bounds a (clipped) triangle; `None` when it has no area, faces

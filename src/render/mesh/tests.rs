@@ -449,6 +449,87 @@ fn perspective_interpolation_lands_on_the_plane_and_the_ray() {
     }
 }
 
+/// A masked rasterisation packs, for each flagged pixel, exactly the
+/// fragments the whole G-buffer holds at its samples (bit for bit), for
+/// any sub-grid (also one that does not divide the band height), under
+/// perspective, over all rows and over a strip of them, with nothing
+/// flagged and with everything; bad sizes are errors.
+#[test]
+fn masked_rasterisation_is_the_whole_buffer_at_the_flagged_pixels() {
+    let mesh = sphere("ico:3");
+    let frame = Camera {
+        view_az: 70.0,
+        view_el: 25.0,
+        fov_deg: Some(45.0),
+        ..Camera::default()
+    }
+    .frame(1.0);
+    let opts = RasterOptions::new(Shading::Phong);
+    let (w, h) = (37, 23);
+    for sub in [1, 3, 8] {
+        let full = {
+            let mut g = GBuffer::new();
+            rasterize(&mesh, &frame, w, h, sub, &opts, &mut g).expect("full");
+            g
+        };
+        for rows in [0..h, 5..17] {
+            let strip = rows.len() * w;
+            let masks: [Vec<bool>; 3] = [
+                (0..strip).map(|k| (k * 7919) % 5 < 2).collect(),
+                vec![false; strip],
+                vec![true; strip],
+            ];
+            for mask in masks {
+                let mut packed = vec![None; 3];
+                let n = rasterize_masked(
+                    &mesh,
+                    &frame,
+                    (w, h),
+                    sub,
+                    &opts,
+                    PixelMask {
+                        rows: rows.clone(),
+                        flags: &mask,
+                    },
+                    &mut packed,
+                )
+                .expect("masked");
+                assert_eq!(n, mask.iter().filter(|&&m| m).count());
+                assert_eq!(packed.len(), n * sub * sub);
+                let (mut k, mut covered) = (0, 0);
+                for j in rows.clone() {
+                    for i in 0..w {
+                        if !mask[(j - rows.start) * w + i] {
+                            continue;
+                        }
+                        for b in 0..sub {
+                            for a in 0..sub {
+                                let want = full.get(i * sub + a, j * sub + b);
+                                let got = packed[k * sub * sub + b * sub + a].as_ref();
+                                assert_eq!(
+                                    got, want,
+                                    "pixel ({i}, {j}) sample ({a}, {b}), sub {sub}"
+                                );
+                                covered += usize::from(got.is_some());
+                            }
+                        }
+                        k += 1;
+                    }
+                }
+                assert!(n == 0 || covered > 0, "the sphere is in view");
+            }
+        }
+    }
+    let mut packed = Vec::new();
+    let short = vec![true; 5];
+    for (rows, mask) in [(0..h, &short), (20..24, &vec![true; 4 * w])] {
+        let strip = PixelMask { rows, flags: mask };
+        let err = rasterize_masked(&mesh, &frame, (w, h), 2, &opts, strip, &mut packed)
+            .expect_err("mask size, rows outside");
+        assert!(err.to_string().contains("sub"), "{err}");
+    }
+}
+
 /// The G-buffer does not depend on the thread count, and a same-size resize
 /// keeps its allocation.
 #[test]
