@@ -333,8 +333,7 @@ pub fn cases(plan: &Plan) -> Vec<Case> {
             bump_scene(s),
         );
     }
-    // 3. Meshes: the rasteriser's G-buffer holds at most 4096² samples, so
-    // their reference is a 32×32 grid at 128².
+    // 3. Meshes, against the same grid (rasterised strip by strip).
     let meshes: &[&str] = if quick {
         &["ico:2"]
     } else {
@@ -349,7 +348,7 @@ pub fn cases(plan: &Plan) -> Vec<Case> {
                 family,
                 m.to_string(),
                 size,
-                ReferenceKind::Grid(32),
+                ReferenceKind::Grid(grid),
                 mesh_scene(m, shading),
             );
         }
