@@ -632,6 +632,46 @@ mod supersampling {
         assert!(worst < 2.5e-2, "{worst}");
     }
 
+    /// A mesh image of more than a million pixels renders in both pixel
+    /// modes (its grids go strip by strip; a whole 4×4 G-buffer of it was
+    /// over the rasteriser's limit, and such images came out black): the
+    /// same pixels are lit in both, and aa differs from centre only near
+    /// edges.
+    #[test]
+    fn large_mesh_images_render() {
+        use shadelab::render::MeshSpec;
+        use shadelab::render::mesh::Shading;
+        let scene = Scene {
+            object: Object {
+                mesh: Some(MeshSpec {
+                    mesh: "ico:2".to_string(),
+                    shading: Shading::Gouraud,
+                    renormalize: true,
+                }),
+                ..Object::default()
+            },
+            ..Scene::default()
+        };
+        let (w, h) = (1100, 1000);
+        let aa = render(&scene, &RenderSettings::new(w, h));
+        let centre = render(
+            &scene,
+            &RenderSettings::new(w, h).with_pixel(PixelMode::Centre),
+        );
+        let lit = |f: &Film| f.pixels().iter().filter(|p| p[0] > 0.02).count();
+        let (a, c) = (lit(&aa), lit(&centre));
+        println!("lit pixels: aa {a}, centre {c}");
+        assert!(c > w * h / 2, "{c}: the mesh fills the middle");
+        assert!(a.abs_diff(c) < c / 100, "aa {a}, centre {c}");
+        let far = aa
+            .pixels()
+            .iter()
+            .zip(centre.pixels())
+            .filter(|(p, q)| (p[0] - q[0]).abs() > 0.05)
+            .count();
+        assert!(far < w * h / 100, "{far} pixels differ by more than 0.05");
+    }
+
     /// The refinement thresholds apply on a perceptual scale: a dim spot
     /// (its pool 0.02 in linear radiance, below both thresholds measured
     /// linearly) still has its cone edge refined, since in an 8-bit PNG

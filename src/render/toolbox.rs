@@ -788,16 +788,16 @@ impl<'t, 'a> MeshView<'t, 'a> {
 
     /// Rasterises the pixels `wanted` flags (every pixel when `None`) of a
     /// w×h image at `sub`×`sub` samples, strip by strip, and writes
-    /// `put((i, j), samples)` to `out[j·w + i]`, where `samples` visits the
-    /// pixel's sub² (x, y, Lo) in [`for_grid`]'s order (pixels in parallel).
-    /// Returns the number of pixels done.
+    /// `put(samples)` to each one's place in `out` (row-major), where
+    /// `samples` yields the pixel's sub² values Lo at [`for_grid`]'s points
+    /// in its order (pixels in parallel). Returns the number of pixels done.
     fn grid<P: Send>(
         &self,
         (w, h): (usize, usize),
         sub: usize,
         wanted: Option<&[bool]>,
         out: &mut [P],
-        put: impl Fn((usize, usize), &mut dyn Iterator<Item = Vec3>) -> P + Sync,
+        put: impl Fn(&mut dyn Iterator<Item = Vec3>) -> P + Sync,
     ) -> Result<usize, String> {
         let f = *self.tb.frame();
         let opts = RasterOptions {
@@ -859,7 +859,7 @@ impl<'t, 'a> MeshView<'t, 'a> {
                             self.sample(frags[b * sub + a].as_ref(), x, y)
                         })
                     });
-                    put((i, j), &mut samples)
+                    put(&mut samples)
                 })
                 .collect();
             done += pixels.len();
@@ -887,19 +887,19 @@ fn render_mesh(
     let background = tb.scene.background.to_array();
     let result = MeshView::new(tb).and_then(|view| match settings.pixel {
         PixelMode::Centre => view
-            .grid((w, h), 1, None, film.pixels_mut(), |_, s| {
+            .grid((w, h), 1, None, film.pixels_mut(), |s| {
                 s.next().unwrap_or(Vec3::ZERO).to_array()
             })
             .map(|n| (n as u64, 0)),
         PixelMode::Aa => {
             let mut coarse = vec![(Vec3::ZERO, 0.0f32); w * h];
-            view.grid((w, h), COARSE, None, &mut coarse, |_, s| spread_mean(s))?;
+            view.grid((w, h), COARSE, None, &mut coarse, spread_mean)?;
             let spread: Vec<f32> = coarse.iter().map(|c| c.1).collect();
             for (px, c) in film.pixels_mut().iter_mut().zip(&coarse) {
                 *px = c.0.to_array();
             }
             let flags = refine_flags(film.pixels(), &spread, (w, h), refine);
-            let n = view.grid((w, h), FINE, Some(&flags), film.pixels_mut(), |_, s| {
+            let n = view.grid((w, h), FINE, Some(&flags), film.pixels_mut(), |s| {
                 (s.fold(Vec3::ZERO, |a, v| a + v) / (FINE * FINE) as f32).to_array()
             })?;
             Ok(((w * h * COARSE * COARSE + n * FINE * FINE) as u64, n as u64))
@@ -911,8 +911,9 @@ fn render_mesh(
             hard_pixels,
         },
         Err(_) => {
-            // Only a mesh that failed to load gets here, and the scene's
-            // checks refuse those before a render.
+            // Only a mesh that failed to load or validate gets here (strips
+            // keep every grid of a render within the rasteriser's limits),
+            // and the scene's checks refuse those before a render.
             film.pixels_mut().fill(background);
             RenderStats::default()
         }
@@ -1007,7 +1008,7 @@ pub fn supersample<P: Send>(
     if maps.mesh.is_some() {
         let view = MeshView::new(&tb)?;
         return view
-            .grid((width, height), n, None, out, |_, s| {
+            .grid((width, height), n, None, out, |s| {
                 put((s.fold(DVec3::ZERO, |a, v| a + v.as_dvec3()) * inv).to_array())
             })
             .map(|_| ());
