@@ -509,6 +509,39 @@ mod supersampling {
         out
     }
 
+    /// The largest and the RMS difference of `got` from `want`, over every
+    /// channel of every pixel.
+    fn worst_and_rms(got: &[[f64; 3]], want: &[[f64; 3]]) -> (f64, f64) {
+        let (mut worst, mut sq) = (0.0f64, 0.0f64);
+        for (g, w) in got.iter().zip(want) {
+            for c in 0..3 {
+                let e = (g[c] - w[c]).abs();
+                worst = worst.max(e);
+                sq += e * e;
+            }
+        }
+        (worst, (sq / (3 * got.len()) as f64).sqrt())
+    }
+
+    fn widened(film: &Film) -> Vec<[f64; 3]> {
+        film.pixels().iter().map(|p| p.map(f64::from)).collect()
+    }
+
+    /// A soft-edged spot from above and in front, and a dim fill light.
+    fn spot_and_fill(half_angle_deg: f32, inner_deg: f32) -> Vec<Light> {
+        vec![
+            Light::Spot {
+                position: Vec3::new(1.0, 3.0, 1.0),
+                direction: Vec3::new(-0.3, -1.0, -0.3).normalize(),
+                half_angle_deg,
+                exponent: 2.0,
+                inner_deg: Some(inner_deg),
+                color: Vec3::ONE,
+            },
+            Light::from_az_el(150.0, 40.0, Vec3::splat(0.3)),
+        ]
+    }
+
     /// The toolbox's aa (2×2, refined to 8×8 where the 2×2 spread or the
     /// second difference across neighbours says so) against a 32×32 box
     /// average from centre samples of a 32× finer render. Measured at 64² on
@@ -529,31 +562,13 @@ mod supersampling {
                 scale: Vec3::new(1.0, 0.7, 0.8),
                 ..Object::default()
             },
-            lights: vec![
-                Light::Spot {
-                    position: Vec3::new(1.0, 3.0, 1.0),
-                    direction: Vec3::new(-0.3, -1.0, -0.3).normalize(),
-                    half_angle_deg: 25.0,
-                    exponent: 2.0,
-                    inner_deg: Some(18.0),
-                    color: Vec3::ONE,
-                },
-                Light::from_az_el(150.0, 40.0, Vec3::splat(0.3)),
-            ],
+            lights: spot_and_fill(25.0, 18.0),
             ..Scene::default()
         };
         let n = 64;
         let aa = render(&scene, &RenderSettings::new(n, n));
         let want = dense_mean(&scene, n, 32);
-        let (mut worst, mut sq) = (0.0f64, 0.0f64);
-        for (got, want) in aa.pixels().iter().zip(&want) {
-            for c in 0..3 {
-                let e = (f64::from(got[c]) - want[c]).abs();
-                worst = worst.max(e);
-                sq += e * e;
-            }
-        }
-        let rms = (sq / (3 * n * n) as f64).sqrt();
+        let (worst, rms) = worst_and_rms(&widened(&aa), &want);
         println!("toolbox aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
         assert!(rms < 2e-3, "{rms}");
         assert!(worst < 4e-2, "{worst}");
@@ -587,42 +602,15 @@ mod supersampling {
                 }),
                 ..Object::default()
             },
-            lights: vec![
-                Light::Spot {
-                    position: Vec3::new(1.0, 3.0, 1.0),
-                    direction: Vec3::new(-0.3, -1.0, -0.3).normalize(),
-                    half_angle_deg: 30.0,
-                    exponent: 2.0,
-                    inner_deg: Some(20.0),
-                    color: Vec3::ONE,
-                },
-                Light::from_az_el(150.0, 40.0, Vec3::splat(0.3)),
-            ],
+            lights: spot_and_fill(30.0, 20.0),
             ..Scene::default()
         };
         let n = 64;
         let aa = render(&scene, &RenderSettings::new(n, n));
         let want = dense_mean(&scene, n, 32);
-        let (mut worst, mut sq) = (0.0f64, 0.0f64);
-        for (got, want) in aa.pixels().iter().zip(&want) {
-            for c in 0..3 {
-                let e = (f64::from(got[c]) - want[c]).abs();
-                worst = worst.max(e);
-                sq += e * e;
-            }
-        }
-        let rms = (sq / (3 * n * n) as f64).sqrt();
+        let (worst, rms) = worst_and_rms(&widened(&aa), &want);
         println!("mesh aa vs 32×32: worst {worst:.2e}, RMS {rms:.2e}");
-        let uniform = dense_mean(&scene, n, 4);
-        let (mut worst4, mut sq4) = (0.0f64, 0.0f64);
-        for (got, want) in uniform.iter().zip(&want) {
-            for c in 0..3 {
-                let e = (got[c] - want[c]).abs();
-                worst4 = worst4.max(e);
-                sq4 += e * e;
-            }
-        }
-        let rms4 = (sq4 / (3 * n * n) as f64).sqrt();
+        let (worst4, rms4) = worst_and_rms(&dense_mean(&scene, n, 4), &want);
         println!("uniform 4×4 vs 32×32: worst {worst4:.2e}, RMS {rms4:.2e}");
         assert!(
             worst < 0.75 * worst4 && rms < 0.75 * rms4,
