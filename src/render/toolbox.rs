@@ -14,7 +14,10 @@ use super::camera::{CameraFrame, Ray};
 use super::geometry::{
     HIGH_POLY, NormalTransform, PLANE_Y, ellipsoid_normal, hit_ellipsoid, hit_plane,
 };
-use super::mesh::{Fragment, Mesh, MeshKind, PixelMask, RasterOptions, Shading, rasterize_masked};
+use super::mesh::{
+    Fragment, GBuffer, Mesh, MeshKind, PixelMask, RasterOptions, Shading, rasterize,
+    rasterize_masked,
+};
 use super::texture::{
     AlbedoTexture, Bump, GreenAxis, HeightImage, HeightSource, NormalMap, shading_frame, sphere_uv,
 };
@@ -807,6 +810,32 @@ impl<'t, 'a> MeshView<'t, 'a> {
             cull_back_faces: true,
         };
         let per = sub * sub;
+        if wanted.is_none() && (w * h).checked_mul(per).is_some_and(|n| n <= STRIP_SAMPLES) {
+            // Every pixel, and the whole G-buffer fits one strip: the plain
+            // rasteriser, without the packing (a third faster in centre mode).
+            let mut gbuffer = GBuffer::new();
+            rasterize(self.mesh, &f, w, h, sub, &opts, &mut gbuffer).map_err(|e| e.to_string())?;
+            let gb = &gbuffer;
+            out[..w * h]
+                .par_chunks_mut(w.max(1))
+                .enumerate()
+                .for_each(|(j, row)| {
+                    for (i, px) in row.iter_mut().enumerate() {
+                        let mut k = 0;
+                        let mut samples = std::iter::from_fn(|| {
+                            (k < per).then(|| {
+                                let (a, b) = (k % sub, k / sub);
+                                k += 1;
+                                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
+                                let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
+                                self.sample(gb.get(i * sub + a, j * sub + b), x, y)
+                            })
+                        });
+                        *px = put(&mut samples);
+                    }
+                });
+            return Ok(w * h);
+        }
         let flagged =
             |j: usize| wanted.map_or(w, |m| m[j * w..(j + 1) * w].iter().filter(|&&b| b).count());
         let (mut packed, mut mask, mut done) = (Vec::new(), Vec::new(), 0);

@@ -333,10 +333,11 @@ pub fn rasterize(
     )
 }
 
-/// [`rasterize`] for only some pixels of a `width_px`×`height_px` image,
-/// those `mask` flags among its rows. The `sub`² fragments of the k-th flagged pixel
-/// (counting row by row) are `out[k·sub² ..][.. sub²]`, its sample rows from
-/// the top, exactly the fragments [`rasterize`] gives those samples. `out`
+/// [`rasterize`] for only some pixels of a `width_px`×`height_px` image:
+/// those `mask.flags` marks among pixel rows `mask.rows`. The `sub`²
+/// fragments of the k-th flagged pixel (counting row by row) are
+/// `out[k·sub² ..][.. sub²]`, its sample rows from the top, exactly the
+/// fragments [`rasterize`] gives those samples. `out`
 /// is cleared and sized; returns the number of flagged pixels. For
 /// adaptive sampling (a fine grid only where a coarse one saw an edge) and
 /// for images whose whole G-buffer would be too large (strip by strip).
@@ -351,9 +352,10 @@ pub fn rasterize_masked(
     (width_px, height_px): (usize, usize),
     sub: usize,
     opts: &RasterOptions<'_>,
-    PixelMask { rows, flags: mask }: PixelMask<'_>,
+    mask: PixelMask<'_>,
     out: &mut Vec<Option<Fragment>>,
 ) -> Result<usize, RasterError> {
+    let PixelMask { rows, flags: mask } = mask;
     let flagged = mask.iter().filter(|&&m| m).count();
     let size_err = RasterError::Size {
         width: width_px,
@@ -531,10 +533,10 @@ fn raster(
         .map(|t| mesh.face_normal(t).map(DVec3::as_vec3))
         .collect();
 
-    // 3. Bin by bands of rows, keeping mesh order within each band. A
-    //    masked target's bands hold whole pixel rows, so that each band's
-    //    packed fragments are one slice.
-    //    Only the sample rows the target wants, from `first` on.
+    // 3. Bin by bands of rows, keeping mesh order within each band, over
+    //    the sample rows the target wants (`first` to `end`). A masked
+    //    target's bands hold whole pixel rows, so that each band's packed
+    //    fragments are one slice.
     let (band_rows, first, end) = match &target {
         Target::Full(..) => (BAND, 0, hs),
         Target::Masked { rows, .. } => (sub * BAND.div_ceil(sub), rows.start * sub, rows.end * sub),
@@ -632,7 +634,13 @@ fn raster(
                 slices.push((pair[0], band));
                 rest = tail;
             }
-            let index = &index;
+            // Each sample column's and row's pixel and place in it, looked
+            // up rather than divided for every sample.
+            let cols: Vec<(usize, usize)> = (0..ws).map(|c| (c / sub, c % sub)).collect();
+            let rows: Vec<(usize, usize)> = (first..end)
+                .map(|r| ((r - first) / sub * w, r % sub * sub))
+                .collect();
+            let (index, cols, rows) = (&index, &cols, &rows);
             slices
                 .into_par_iter()
                 .zip(bins.par_iter())
@@ -651,9 +659,9 @@ fn raster(
                         bin,
                         slice,
                         &|r, c| {
-                            let k = index[((r - first) / sub) * w + c / sub];
-                            (k != u32::MAX)
-                                .then(|| (k as usize - start) * per + (r % sub) * sub + c % sub)
+                            let ((row, down), (col, across)) = (rows[r - first], cols[c]);
+                            let k = index[row + col];
+                            (k != u32::MAX).then(|| (k as usize - start) * per + down + across)
                         },
                     );
                 });
