@@ -3,15 +3,15 @@
 //!
 //! Where the toolbox cannot locate what makes a pixel hard (a bump map's
 //! highlights, a spot light's cone edge on a lit plane, a microfacet lobe,
-//! a mesh's silhouette and facets),
-//! its aa takes a 2×2 grid per pixel and an 8×8 grid where the 2×2 samples
-//! spread, or the pixel's mean bends away from its neighbours', by more
-//! than two thresholds ([`Refine`]). Their defaults are a choice of a point
-//! on a curve of run time against error; the sweep draws that curve: both
-//! thresholds scaled together from 0 (refine every pixel that varies) to
-//! never refining, each setting timed and measured against the bench's
-//! grid reference like the bench's competitors, the Pareto front marked,
-//! and the default with it.
+//! a mesh's silhouette and facets), its aa takes a 2×2 grid per pixel and
+//! an 8×8 grid where the 2×2 samples spread, or the pixel's mean bends
+//! away from its neighbours', by more than two thresholds ([`Refine`]).
+//! Their defaults are a choice of a point on a curve of run time against
+//! error; the sweep draws that curve (both thresholds scaled together from
+//! 0, refine every pixel that varies, to never refining; each setting timed
+//! and measured against the bench's grid reference like the bench's
+//! competitors; the Pareto front and the default marked) and names the
+//! point its rule picks ([`pick`]), which the defaults are.
 
 use super::{
     BenchError, Budget, Case, Competitor, Conditions, Contender, Family, Plan, Progress, Timing,

@@ -29,9 +29,11 @@ pub struct BenchArgs {
     pub family: Vec<Family>,
 
     /// Instead of the competitors, sweep the toolbox aa's refinement
-    /// thresholds (spot-plane, bump-sphere, cook-torrance): run time and
-    /// error from refining every pixel that varies to never refining, the
-    /// default among them.
+    /// thresholds (spot-plane, bump-sphere, the meshes, cook-torrance): run
+    /// time and error from refining every pixel that varies to never
+    /// refining, the default among them, and the setting a stated rule
+    /// picks (the fewest refinements that keep the finest setting's 8-bit
+    /// quality).
     #[arg(long, conflicts_with = "plot")]
     pub sweep: bool,
 }
