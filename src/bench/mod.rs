@@ -437,6 +437,34 @@ pub struct Conditions {
     pub cpu: Option<String>,
 }
 
+impl Conditions {
+    /// This build's and this machine's, for `plan`.
+    fn of(plan: &Plan, cpu: Option<String>) -> Self {
+        Conditions {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            threads: rayon::current_num_threads(),
+            quick: plan.quick,
+            tolerance: crate::render::DEFAULT_TOLERANCE,
+            cpu,
+        }
+    }
+
+    /// A table's first words: `shadelab VERSION COMMAND[ --quick]: N
+    /// threads[, CPU]`.
+    fn heading(&self, command: &str) -> String {
+        format!(
+            "shadelab {} {command}{}: {} threads{}",
+            self.version,
+            if self.quick { " --quick" } else { "" },
+            self.threads,
+            self.cpu
+                .as_deref()
+                .map(|p| format!(", {p}"))
+                .unwrap_or_default(),
+        )
+    }
+}
+
 /// Everything one run measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -650,13 +678,7 @@ pub fn run(
     }
     let families = summarise(&results);
     Ok(Report {
-        conditions: Conditions {
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            threads: rayon::current_num_threads(),
-            quick: plan.quick,
-            tolerance: crate::render::DEFAULT_TOLERANCE,
-            cpu,
-        },
+        conditions: Conditions::of(plan, cpu),
         cases: results,
         families,
     })
@@ -899,15 +921,9 @@ impl Report {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "shadelab {} bench{}: {} threads{}; errors in linear radiance (1 = white) against the f64 reference; \
+            "{}; errors in linear radiance (1 = white) against the f64 reference; \
              times are medians of frames rendered from scratch; * = on the Pareto front of (time, max error)",
-            c.version,
-            if c.quick { " --quick" } else { "" },
-            c.threads,
-            c.cpu
-                .as_deref()
-                .map(|p| format!(", {p}"))
-                .unwrap_or_default(),
+            c.heading("bench"),
         );
         let _ = writeln!(
             s,

@@ -250,13 +250,7 @@ pub fn sweep(
     let families = summarise(&results);
     let pick = pick(&results);
     Ok(SweepReport {
-        conditions: Conditions {
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            threads: rayon::current_num_threads(),
-            quick: plan.quick,
-            tolerance: crate::render::DEFAULT_TOLERANCE,
-            cpu,
-        },
+        conditions: Conditions::of(plan, cpu),
         cases: results,
         families,
         pick,
@@ -329,16 +323,10 @@ impl SweepReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "shadelab {} bench --sweep{}: {} threads{}; the toolbox aa's refinement thresholds (spread {:.2e}, bend {:.2e} of √radiance by default) \
+            "{}; the toolbox aa's refinement thresholds (spread {:.2e}, bend {:.2e} of √radiance by default) \
              scaled together; errors in linear radiance against the grid reference; times are medians of frames rendered from scratch; \
              * = on the Pareto front of (time, max error)",
-            c.version,
-            if c.quick { " --quick" } else { "" },
-            c.threads,
-            c.cpu
-                .as_deref()
-                .map(|p| format!(", {p}"))
-                .unwrap_or_default(),
+            c.heading("bench --sweep"),
             Refine::DEFAULT.spread,
             Refine::DEFAULT.bend,
         );

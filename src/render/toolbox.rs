@@ -789,6 +789,24 @@ impl<'t, 'a> MeshView<'t, 'a> {
         }
     }
 
+    /// The sub² values Lo of pixel (i, j) of a w×h image at [`for_grid`]'s
+    /// points, in its order; `frag(a, b)` is sample (a, b)'s fragment.
+    fn pixel<'f>(
+        &'f self,
+        (i, j): (usize, usize),
+        (w, h): (usize, usize),
+        sub: usize,
+        frag: impl Fn(usize, usize) -> Option<&'f Fragment> + 'f,
+    ) -> impl Iterator<Item = Vec3> + 'f {
+        let f = self.tb.frame();
+        (0..sub * sub).map(move |k| {
+            let (a, b) = (k % sub, k / sub);
+            let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
+            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
+            self.sample(frag(a, b), x, y)
+        })
+    }
+
     /// Rasterises the pixels `wanted` flags (every pixel when `None`) of a
     /// w×h image at `sub`×`sub` samples, strip by strip, and writes
     /// `put(samples)` to each one's place in `out` (row-major), where
@@ -821,17 +839,8 @@ impl<'t, 'a> MeshView<'t, 'a> {
                 .enumerate()
                 .for_each(|(j, row)| {
                     for (i, px) in row.iter_mut().enumerate() {
-                        let mut k = 0;
-                        let mut samples = std::iter::from_fn(|| {
-                            (k < per).then(|| {
-                                let (a, b) = (k % sub, k / sub);
-                                k += 1;
-                                let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
-                                let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
-                                self.sample(gb.get(i * sub + a, j * sub + b), x, y)
-                            })
-                        });
-                        *px = put(&mut samples);
+                        *px = put(&mut self
+                            .pixel((i, j), (w, h), sub, |a, b| gb.get(i * sub + a, j * sub + b)));
                     }
                 });
             return Ok(w * h);
@@ -877,18 +886,9 @@ impl<'t, 'a> MeshView<'t, 'a> {
                 .par_iter()
                 .zip(packed.par_chunks(per))
                 .map(|(&p, frags)| {
-                    let (i, j) = (p % w, p / w);
-                    let mut k = 0;
-                    let mut samples = std::iter::from_fn(|| {
-                        (k < per).then(|| {
-                            let (a, b) = (k % sub, k / sub);
-                            k += 1;
-                            let x = f.x_edge(i as f64 + (a as f64 + 0.5) / sub as f64, w);
-                            let y = f.y_edge(j as f64 + (b as f64 + 0.5) / sub as f64, h);
-                            self.sample(frags[b * sub + a].as_ref(), x, y)
-                        })
-                    });
-                    put(&mut samples)
+                    put(&mut self.pixel((p % w, p / w), (w, h), sub, |a, b| {
+                        frags[b * sub + a].as_ref()
+                    }))
                 })
                 .collect();
             done += pixels.len();
