@@ -1108,3 +1108,264 @@ mod textures {
         assert!(worst < 1e-5, "{worst}");
     }
 }
+
+/// The toolbox's aa across hard edges on the plane, against a reference
+/// that knows where the edges are: the Foundation's bound, 1/255 in every
+/// pixel, met where an 8×8 grid is not.
+mod edges {
+    use super::*;
+    use shadelab::reference::Rule;
+    use shadelab::render::supersample;
+
+    const SPOT: DVec3 = DVec3::new(2.2, 3.0, 0.0);
+    const HALF_DEG: f64 = 15.0;
+    const SPOT_RGB: [f64; 3] = [1.0, 0.9, 0.7];
+    const SUN_RGB: [f64; 3] = [0.5, 0.5, 0.6];
+    const EXTENT: f64 = 3.5;
+    const N: usize = 40;
+
+    fn sun() -> Vec3 {
+        Vec3::new(-1.0, 1.5, 0.7).normalize()
+    }
+
+    /// Looking straight down on the plane (orthographic: image x is world x,
+    /// image y is world −z): the sphere's disk, its shadow in a slanting
+    /// sun, and a spot's pool, a circle, beside it (the spot reaches neither
+    /// the sphere nor its shadow: the sphere is 20.7° to 51.9° off the
+    /// spot's axis, the cone 15°).
+    fn scene() -> Scene {
+        Scene {
+            plane: true,
+            camera: Camera {
+                view_az: 90.0,
+                view_el: 0.0,
+                extent: EXTENT as f32,
+                fov_deg: None,
+            },
+            material: material(0.1, 0.7, 0.4, 10.0),
+            model: Model::BlinnPhong,
+            lights: vec![
+                Light::Spot {
+                    position: SPOT.as_vec3(),
+                    direction: Vec3::NEG_Y,
+                    half_angle_deg: HALF_DEG as f32,
+                    exponent: 0.0,
+                    inner_deg: None,
+                    color: Vec3::new(1.0, 0.9, 0.7),
+                },
+                Light::Directional {
+                    direction: sun(),
+                    color: Vec3::new(0.5, 0.5, 0.6),
+                },
+            ],
+            ..Scene::default()
+        }
+    }
+
+    /// Lo in f64 at world point `p` with normal `n` seen from above, the
+    /// sphere under the scene's Blinn-Phong, the plane under Lambert, each
+    /// light's term E·(kd·max(0, N·L)·diffuse + ks·spec·specular).
+    fn shade(p: DVec3, on_sphere: bool) -> [f64; 3] {
+        let l_sun = sun().as_dvec3().normalize();
+        let v = DVec3::Y;
+        let (n, m) = if on_sphere {
+            (p, material(0.1, 0.7, 0.4, 10.0))
+        } else {
+            (DVec3::Y, PLANE_MATERIAL)
+        };
+        let mut out = [0.0; 3];
+        let mut add = |wi: DVec3, e: [f64; 3]| {
+            let nl = n.dot(wi);
+            if nl <= 0.0 {
+                return;
+            }
+            let spec = if on_sphere {
+                n.dot((wi + v).normalize())
+                    .max(0.0)
+                    .powf(f64::from(m.shininess))
+            } else {
+                0.0
+            };
+            for c in 0..3 {
+                out[c] += e[c]
+                    * (f64::from(m.kd) * nl * f64::from(m.diffuse_color[c])
+                        + f64::from(m.ks) * spec * f64::from(m.specular_color[c]));
+            }
+        };
+        // The spot: inside the cone w·d > cos θ, w from the light to p.
+        let to = SPOT - p;
+        let inside = (-to.normalize()).dot(DVec3::NEG_Y) > HALF_DEG.to_radians().cos();
+        assert!(!(inside && on_sphere), "the spot must miss the sphere");
+        if inside {
+            assert!(!blocked(p, to.normalize(), to.length()), "or its shadow");
+            add(to.normalize(), SPOT_RGB);
+        }
+        if on_sphere || !blocked(p, l_sun, f64::INFINITY) {
+            add(l_sun, SUN_RGB);
+        }
+        for (c, o) in out.iter_mut().enumerate() {
+            *o += f64::from(m.ka) * f64::from(m.ambient_color[c]);
+        }
+        out
+    }
+
+    /// Whether the unit sphere meets the ray p + t·w for 0 < t < reach.
+    fn blocked(p: DVec3, w: DVec3, reach: f64) -> bool {
+        let b = p.dot(w);
+        let disc = b * b - (p.length_squared() - 1.0);
+        disc > 0.0 && {
+            let t = -b - disc.sqrt();
+            t > 0.0 && t < reach
+        }
+    }
+
+    /// The real roots of a x² + b x + c.
+    fn roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 || a == 0.0 {
+            return Vec::new();
+        }
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        vec![q / a, c / q]
+    }
+
+    /// ∫ Lo dx over [x0, x1] along world row z: split at every edge the
+    /// row crosses, each found in closed form (the disk, the pool's circle,
+    /// the shadow's conic) or, the sun's terminator on the sphere, by
+    /// bisection on N·L; the sphere's stretches integrated in φ, x =
+    /// s·sin φ (s = √(1 − z²)), where its normal is smooth up to the rim.
+    fn row_integral(z: f64, x0: f64, x1: f64, rule: &Rule) -> [f64; 3] {
+        let l = sun().as_dvec3().normalize();
+        let mut cuts = vec![x0, x1];
+        let s2 = 1.0 - z * z;
+        if s2 > 0.0 {
+            cuts.extend([-s2.sqrt(), s2.sqrt()]);
+        }
+        let r = 4.0 * HALF_DEG.to_radians().tan();
+        let pool = r * r - z * z;
+        if pool > 0.0 {
+            cuts.extend([SPOT.x - pool.sqrt(), SPOT.x + pool.sqrt()]);
+        }
+        // Shadow: |p|² − (p·L)² = 1 with p = (x, −1, z).
+        let k = -l.y + z * l.z;
+        cuts.extend(roots(1.0 - l.x * l.x, -2.0 * l.x * k, z * z - k * k));
+        cuts.retain(|&c| c >= x0 && c <= x1);
+        cuts.sort_by(f64::total_cmp);
+        let mut sum = [0.0; 3];
+        for pair in cuts.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            if b - a <= 0.0 {
+                continue;
+            }
+            let mid = 0.5 * (a + b);
+            if s2 > 0.0 && mid * mid < s2 {
+                let s = s2.sqrt();
+                let (pa, pb) = (
+                    (a / s).clamp(-1.0, 1.0).asin(),
+                    (b / s).clamp(-1.0, 1.0).asin(),
+                );
+                let normal = |phi: f64| DVec3::new(s * phi.sin(), s * phi.cos(), z);
+                // The terminator N·L = 0 between pa and pb.
+                let mut phis = vec![pa, pb];
+                let steps = 64;
+                for i in 0..steps {
+                    let (u, v) = (
+                        pa + (pb - pa) * i as f64 / steps as f64,
+                        pa + (pb - pa) * (i + 1) as f64 / steps as f64,
+                    );
+                    let g = |phi: f64| normal(phi).dot(l);
+                    if g(u).signum() != g(v).signum() {
+                        let (mut lo, mut hi) = (u, v);
+                        for _ in 0..80 {
+                            let m = 0.5 * (lo + hi);
+                            if g(m).signum() == g(lo).signum() {
+                                lo = m;
+                            } else {
+                                hi = m;
+                            }
+                        }
+                        phis.push(0.5 * (lo + hi));
+                    }
+                }
+                phis.sort_by(f64::total_cmp);
+                for w in phis.windows(2) {
+                    let (c, d) = (w[0], w[1]);
+                    for (t, wt) in rule.x.iter().zip(&rule.w) {
+                        let phi = 0.5 * (c + d) + 0.5 * (d - c) * t;
+                        let v = shade(normal(phi), true);
+                        let jac = 0.5 * (d - c) * wt * s * phi.cos();
+                        for ch in 0..3 {
+                            sum[ch] += v[ch] * jac;
+                        }
+                    }
+                }
+            } else {
+                for (t, wt) in rule.x.iter().zip(&rule.w) {
+                    let x = mid + 0.5 * (b - a) * t;
+                    let v = shade(DVec3::new(x, -1.0, z), false);
+                    for ch in 0..3 {
+                        sum[ch] += v[ch] * 0.5 * (b - a) * wt;
+                    }
+                }
+            }
+        }
+        sum
+    }
+
+    /// The box average of every pixel: 512 rows a pixel (midpoint rule:
+    /// the row integral is continuous with kinks and √ ends where an edge
+    /// is tangent to a row, which costs at most about 3e-5 here), each row
+    /// exact to rounding.
+    fn reference() -> Vec<[f64; 3]> {
+        let rule = Rule::gauss_legendre(12);
+        let rows = 512;
+        let px = 2.0 * EXTENT / N as f64;
+        let mut out = vec![[0.0; 3]; N * N];
+        for j in 0..N {
+            for i in 0..N {
+                let (x0, y0) = (-EXTENT + px * i as f64, EXTENT - px * j as f64);
+                let acc = &mut out[j * N + i];
+                for r in 0..rows {
+                    let y = y0 - px * (r as f64 + 0.5) / rows as f64;
+                    let v = row_integral(-y, x0, x0 + px, &rule);
+                    for c in 0..3 {
+                        acc[c] += v[c] / (px * rows as f64);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Measured at 40²: the toolbox's aa worst 1.?e-3 (bound 1/255 =
+    /// 3.9e-3); a uniform 8×8 grid, what its refined pixels took before,
+    /// worst ?e-2, so the bound is one the old aa fails.
+    #[test]
+    fn hard_edges_on_the_plane_meet_the_foundation_bound() {
+        let scene = scene();
+        let want = reference();
+        let got = render(&scene, &RenderSettings::new(N, N));
+        let mut grid = vec![[0.0f64; 3]; N * N];
+        supersample(&scene, N, N, 8, &mut grid, |v| v).unwrap();
+        let worst = |img: &dyn Fn(usize) -> [f64; 3]| {
+            let (mut worst, mut at) = (0.0f64, 0);
+            for (k, w) in want.iter().enumerate() {
+                let g = img(k);
+                for c in 0..3 {
+                    let e = (g[c] - w[c]).abs();
+                    if e > worst {
+                        (worst, at) = (e, k);
+                    }
+                }
+            }
+            (worst, (at % N, at / N))
+        };
+        let (aa, aa_at) = worst(&|k| got.pixels()[k].map(f64::from));
+        let (g8, g8_at) = worst(&|k| grid[k]);
+        println!("aa worst {aa:.2e} at {aa_at:?}; 8×8 grid worst {g8:.2e} at {g8_at:?}");
+        let lit = want.iter().filter(|v| v[0] > 0.5).count();
+        assert!(lit > 20, "the pool is in view ({lit} bright pixels)");
+        assert!(aa <= 1.0 / 255.0, "{aa}");
+        assert!(g8 > 2.0 / 255.0, "{g8}");
+    }
+}

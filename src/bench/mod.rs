@@ -20,7 +20,8 @@ use crate::reference::{Quality, Reference};
 use crate::render::camera::Camera;
 use crate::render::mesh::Shading;
 use crate::render::{
-    BumpSpec, Film, MeshSpec, PixelMode, RenderSettings, Renderer, Scene, render_naive, supersample,
+    BumpSpec, Film, MeshSpec, PixelMode, RenderSettings, Renderer, Scene, render_naive,
+    supersample, supersample_edges,
 };
 use crate::shade::brdf::Brdf;
 use crate::shade::{Light, Material, Model};
@@ -155,6 +156,11 @@ pub enum ReferenceKind {
     /// error is that of the grid: up to about 1/(2n) of a jump at an edge
     /// crossing a pixel, O(1/n²) of the curvature elsewhere.
     Grid(usize),
+    /// The n×n grid where a pixel has no edge, and the integral across the
+    /// edges ([`crate::render::supersample_edges`]) where it has: for the
+    /// toolbox's exact surfaces, whose edges (silhouette, cone, shadow,
+    /// terminator) a grid gets only to about 1/(2n) of the jump.
+    Edges(usize),
 }
 
 /// One scene at one size.
@@ -314,13 +320,14 @@ pub fn cases(plan: &Plan) -> Vec<Case> {
             target_scene(Model::BlinnPhong, 100.0),
         );
     }
-    // 2. Toolbox scenes against a 64×64 grid (32×32 when quick).
+    // 2. Toolbox scenes against a 64×64 grid (32×32 when quick), integrated
+    // across the edges of exact surfaces.
     let (size, grid) = if quick { (64, 32) } else { (128, 64) };
     add(
         Family::SpotPlane,
         "hard-edged spot, 25°".to_string(),
         size,
-        ReferenceKind::Grid(grid),
+        ReferenceKind::Edges(grid),
         spot_plane_scene(),
     );
     let strengths: &[f32] = if quick { &[0.05] } else { &[0.02, 0.05] };
@@ -329,7 +336,7 @@ pub fn cases(plan: &Plan) -> Vec<Case> {
             Family::BumpSphere,
             format!("bumps, strength {s}"),
             size,
-            ReferenceKind::Grid(grid),
+            ReferenceKind::Edges(grid),
             bump_scene(s),
         );
     }
@@ -359,7 +366,7 @@ pub fn cases(plan: &Plan) -> Vec<Case> {
             Family::CookTorrance,
             format!("α = {a}"),
             size,
-            ReferenceKind::Grid(grid),
+            ReferenceKind::Edges(grid),
             cook_torrance_scene(a),
         );
     }
@@ -601,6 +608,11 @@ fn reference(case: &Case) -> Result<Vec<[f64; 3]>, String> {
             supersample(&case.scene, w, h, n, &mut out, |v| v)?;
             Ok(out)
         }
+        ReferenceKind::Edges(n) => {
+            let mut out = vec![[0.0; 3]; w * h];
+            supersample_edges(&case.scene, w, h, n, &mut out, |v| v)?;
+            Ok(out)
+        }
     }
 }
 
@@ -621,7 +633,7 @@ fn settings_of(c: Competitor, case: &Case) -> String {
                 crate::render::DEFAULT_TOLERANCE
             )
         }
-        Competitor::Adaptive => "--pixel aa (2×2, 8×8 where needed)".to_string(),
+        Competitor::Adaptive => "--pixel aa (2×2, refined where needed)".to_string(),
     }
 }
 
@@ -943,6 +955,7 @@ impl Report {
             let reference = match r.case.reference {
                 ReferenceKind::Exact => "exact".to_string(),
                 ReferenceKind::Grid(n) => format!("grid {n}²"),
+                ReferenceKind::Edges(n) => format!("edges {n}²"),
             };
             for o in &r.outcomes {
                 let _ = writeln!(

@@ -4,8 +4,10 @@
 //! Where the toolbox cannot locate what makes a pixel hard (a bump map's
 //! highlights, a spot light's cone edge on a lit plane, a microfacet lobe,
 //! a mesh's silhouette and facets), its aa takes a 2×2 grid per pixel and
-//! an 8×8 grid where the 2×2 samples spread, or the pixel's mean bends
-//! away from its neighbours', by more than two thresholds ([`Refine`]).
+//! refines it (integrates across its edges; meshes: an 8×8 grid) where the
+//! 2×2 samples spread, or the pixel's mean bends away from its
+//! neighbours', by more than two thresholds ([`Refine`]), and on every edge
+//! the 2×2 grids see.
 //! Their defaults are a choice of a point on a curve of run time against
 //! error; the sweep draws that curve (both thresholds scaled together from
 //! 0, refine every pixel that varies, to never refining; each setting timed
@@ -113,7 +115,7 @@ pub struct SweepPoint {
     /// …and the fraction of the channel values off by a step or more. The
     /// linear errors hardly weigh the darks, where a step is smallest.
     pub srgb_off: f64,
-    /// The fraction of the pixels refined to 8×8.
+    /// The fraction of the pixels refined beyond their 2×2 grid.
     pub refined: f64,
     /// On the case's Pareto front of (median time, max error).
     pub pareto: bool,

@@ -36,8 +36,8 @@ pub use scene::Scene;
 pub use settings::{DEFAULT_TOLERANCE, MAX_SIZE, PixelMode, RenderSettings};
 pub use terms::TermPasses;
 pub use toolbox::{
-    MAX_GRID, PLANE_MATERIAL, REFINE_BEND, REFINE_SPREAD, Refine, Surface, assets_dir,
-    check_assets, supersample,
+    EdgeQuality, MAX_GRID, PLANE_MATERIAL, REFINE_BEND, REFINE_EDGE_JUMP, REFINE_SPREAD, Refine,
+    Surface, assets_dir, check_assets, supersample, supersample_edges,
 };
 
 /// Renders `scene` into a new film: the pure convenience over [`Renderer`]

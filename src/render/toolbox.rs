@@ -6,9 +6,14 @@
 //! functions as the lab sphere. `centre` is one sample at the pixel centre,
 //! exact wherever the scene has an exact answer. `aa` takes a 2×2 grid and,
 //! where its samples differ by more than [`REFINE_SPREAD`] or its mean
-//! bends away from its neighbours' (both on a perceptual scale), an 8×8 grid: a supersampled estimate of
-//! the box filter, not held to `--tolerance` (its error against a 32×32
-//! reference is measured by tests/toolbox.rs).
+//! bends away from its neighbours' (both on a perceptual scale), or where
+//! the 2×2 grids see an edge, integrates the pixel line by line across its
+//! edges ([`edges`]: the silhouette, the object against the plane, a
+//! spot's cone, a shadow, the terminator, each located by bisection).
+//! tests/toolbox.rs holds it to the Foundation's 1/255 in every pixel on
+//! the plane against a reference that knows where the edges are, and the
+//! unit tests on the lab sphere against the exact one. Meshes take the
+//! rasteriser's 8×8 grid where they need more than 2×2.
 
 use super::camera::{CameraFrame, Ray};
 use super::geometry::{
@@ -29,9 +34,14 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
+mod edges;
+pub use edges::EdgeQuality;
+use edges::{Axis, Rect};
+
 /// A 2×2 pixel whose samples spread by more than this (in any channel, on
 /// the square-root scale, where an 8-bit sRGB step is 0.7 to 1.15 × 1/255) is
-/// refined to 8×8: about eight 8-bit steps. A 2×2 grid averages a smooth
+/// refined (integrated across its edges; meshes: 8×8): about eight 8-bit
+/// steps. A 2×2 grid averages a smooth
 /// gradient well whatever its slope; the spread flags edges and texture.
 /// Chosen with `shadelab bench --sweep` (see [`Refine`]).
 pub const REFINE_SPREAD: f32 = 1.0 / 32.0;
@@ -42,10 +52,17 @@ pub const REFINE_SPREAD: f32 = 1.0 / 32.0;
 pub const REFINE_BEND: f32 = 1.0 / 16.0;
 const COARSE: usize = 2;
 const FINE: usize = 8;
+/// A 2×2 grid whose samples see more than one regime (an edge) and differ
+/// by more than this in some channel (in radiance) is integrated across the
+/// edge, even where the spread and the bend (on the eye's scale) would
+/// leave it: a 2×2 grid can misjudge an edge's coverage by half the jump,
+/// and the Foundation's bound is 1/255 in radiance.
+pub const REFINE_EDGE_JUMP: f32 = 1.0 / 512.0;
 
-/// When the toolbox's aa refines a pixel from its 2×2 grid to 8×8: the
-/// spread and the bend (on the square-root scale) above which it does. The
-/// default is ([`REFINE_SPREAD`], [`REFINE_BEND`]), the point
+/// When the toolbox's aa refines a pixel beyond its 2×2 grid: the
+/// spread and the bend (on the square-root scale) above which it does, and
+/// the jump across an edge the 2×2 grids see. The default is
+/// ([`REFINE_SPREAD`], [`REFINE_BEND`], [`REFINE_EDGE_JUMP`]), the point
 /// `shadelab bench --sweep` picks by its stated rule
 /// ([`crate::bench::sweep::pick`]): the fewest refinements that keep, in
 /// every swept case, the most refined setting's largest 8-bit error, its
@@ -59,6 +76,7 @@ const FINE: usize = 8;
 pub struct Refine {
     pub spread: f32,
     pub bend: f32,
+    pub edge_jump: f32,
 }
 
 impl Refine {
@@ -66,15 +84,17 @@ impl Refine {
     pub const DEFAULT: Refine = Refine {
         spread: REFINE_SPREAD,
         bend: REFINE_BEND,
+        edge_jump: REFINE_EDGE_JUMP,
     };
 
-    /// Both default thresholds times `factor` (0: refine every pixel that
+    /// The default thresholds times `factor` (0: refine every pixel that
     /// varies at all; infinite: never refine).
     #[must_use]
     pub fn scaled(factor: f32) -> Self {
         Refine {
             spread: REFINE_SPREAD * factor,
             bend: REFINE_BEND * factor,
+            edge_jump: REFINE_EDGE_JUMP * factor,
         }
     }
 }
@@ -137,6 +157,39 @@ pub(crate) trait ShadeVisitor {
 }
 
 impl ShadeVisitor for () {}
+
+/// A sample's regime (see [`edges`]), gathered as [`Toolbox::shade_with`]
+/// goes: bits 0–1 the surface (0 none, 1 the object, 2 the plane), then
+/// three bits per light, the first 20 lights: light arrives, N·L > 0, and
+/// the lecture's specular factor is above 0 where its exponent is below 2
+/// (there (R·V)^n kinks, or turns vertical, where R·V = 0).
+#[derive(Default)]
+struct Regime {
+    bits: u64,
+    kinked_lobe: bool,
+}
+
+impl ShadeVisitor for Regime {
+    fn surface(&mut self, material: &Material, model: Model, _ambient: Vec3) {
+        self.kinked_lobe = model != Model::Lambert && material.shininess < 2.0;
+    }
+
+    fn light(&mut self, term: &LightTerm) {
+        if term.index >= 20 {
+            return;
+        }
+        let arrives = term.radiance != Vec3::ZERO;
+        let (faces, lobe) = match term.factors {
+            Factors::None => (false, false),
+            Factors::Lecture { diffuse, specular } => {
+                (diffuse > 0.0, self.kinked_lobe && specular > 0.0)
+            }
+            Factors::Brdf { cos, .. } => (cos > 0.0, false),
+        };
+        let bits = u64::from(arrives) | u64::from(faces) << 1 | u64::from(lobe) << 2;
+        self.bits |= bits << (2 + 3 * term.index);
+    }
+}
 
 /// One light's share of Lo at a hit, as [`Toolbox::shade_with`] adds it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -637,32 +690,175 @@ impl<'a> Toolbox<'a> {
         }
     }
 
-    /// The mean of an n×n grid of samples over pixel (i, j).
-    fn grid_mean(&self, i: usize, j: usize, w: usize, h: usize, n: usize) -> Vec3 {
-        let mut sum = Vec3::ZERO;
-        for_grid(&self.frame, (i, j), (w, h), n, |_, x, y| {
-            sum += self.radiance_at(x, y);
-        });
-        sum / (n * n) as f32
+    /// [`Toolbox::radiance_at`] and the sample's regime (see [`edges`]).
+    pub(crate) fn sample_regime(&self, x: f64, y: f64) -> (Vec3, u64) {
+        match self.trace(&self.frame.ray(x, y)) {
+            Some(hit) => {
+                let mut regime = Regime {
+                    bits: match hit.surface {
+                        Surface::Object => 1,
+                        Surface::Plane => 2,
+                    },
+                    ..Regime::default()
+                };
+                (self.shade_with(&hit, &mut regime), regime.bits)
+            }
+            None => (self.scene.background, 0),
+        }
     }
 
-    /// The 2×2 grid over pixel (i, j): its mean and its spread (the largest
-    /// channel range).
-    fn coarse(&self, i: usize, j: usize, w: usize, h: usize) -> (Vec3, f32) {
+    /// An n×n grid of samples over pixel (i, j) of a w×h image: its mean,
+    /// its spread (the largest channel range on the [`tone`] scale) and
+    /// where its regimes change (see [`Changes`]).
+    fn grid(&self, (i, j): (usize, usize), (w, h): (usize, usize), n: usize) -> GridStats {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
         let mut sum = Vec3::ZERO;
-        for_grid(&self.frame, (i, j), (w, h), COARSE, |_, x, y| {
-            let c = self.radiance_at(x, y);
+        let mut regimes = [0u64; FINE];
+        let (mut prev_row, mut changes) = ([0u64; FINE], Changes::default());
+        let mut corners = [0u32; 4];
+        for_grid(&self.frame, (i, j), (w, h), n, |(a, b), x, y| {
+            let (c, r) = self.sample_regime(x, y);
+            if a < 2 && b < 2 {
+                // Folded to 32 bits: exact for up to 10 lights.
+                corners[b * 2 + a] = (r ^ (r >> 32)) as u32;
+            }
             lo = lo.min(c);
             hi = hi.max(c);
             sum += c;
+            if a > 0 && regimes[a - 1] != r {
+                changes.along_rows += 1;
+            }
+            if b > 0 && prev_row[a] != r {
+                changes.along_columns += 1;
+            }
+            regimes[a] = r;
+            if a + 1 == n {
+                prev_row = regimes;
+            }
         });
-        (
-            sum / (COARSE * COARSE) as f32,
-            (tone(hi) - tone(lo)).max_element(),
-        )
+        GridStats {
+            mean: sum / (n * n) as f32,
+            spread: (tone(hi) - tone(lo)).max_element(),
+            jump: (hi - lo).max_element(),
+            changes,
+            corners,
+        }
     }
+
+    /// The aa value of a pixel its 2×2 grid did not settle: the integral
+    /// across its edges (see [`edges`]), the lines crossing them as the
+    /// 2×2 grid's regimes suggest (`coarse`). Returns the value and the
+    /// samples taken.
+    fn refined(
+        &self,
+        (i, j): (usize, usize),
+        (w, h): (usize, usize),
+        coarse: Changes,
+    ) -> (Vec3, u64) {
+        let rect = Rect {
+            x0: self.frame.x_edge(i as f64, w),
+            x1: self.frame.x_edge(i as f64 + 1.0, w),
+            y0: self.frame.y_edge(j as f64, h),
+            y1: self.frame.y_edge(j as f64 + 1.0, h),
+        };
+        self.edge_mean(rect, coarse.axis(), EdgeQuality::RENDER)
+    }
+}
+
+/// Where the regimes of a grid of samples change: between neighbours along
+/// a row, and along a column.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Changes {
+    along_rows: usize,
+    along_columns: usize,
+}
+
+impl Changes {
+    fn any(self) -> bool {
+        self.along_rows + self.along_columns > 0
+    }
+
+    /// The lines that cross the edges best.
+    fn axis(self) -> Axis {
+        Axis::across(self.along_rows, self.along_columns)
+    }
+}
+
+/// What [`Toolbox::grid`] finds.
+#[derive(Debug, Clone, Copy)]
+struct GridStats {
+    mean: Vec3,
+    spread: f32,
+    /// The largest channel range, in radiance.
+    jump: f32,
+    changes: Changes,
+    /// The regimes of the grid's first 2×2 samples, row by row (folded).
+    corners: [u32; 4],
+}
+
+/// What the aa keeps of a pixel's 2×2 grid to find the edges: where its
+/// regimes change (where the jump is one a bound of 1/255 can see), and
+/// the regimes themselves, for its neighbours.
+#[derive(Debug, Clone, Copy, Default)]
+struct Coarse {
+    changes: Changes,
+    corners: [u32; 4],
+}
+
+/// The edges each pixel's 2×2 grid (`coarse`, means `pixels`) has a part
+/// in: its own regime changes, and one across a side, between its two
+/// samples there and its neighbour's facing two, where the pixels' means
+/// differ by more than `jump` (an edge near the side that neither
+/// grid straddles). A change across the left or right side counts as one
+/// along a row (the edge runs up and down), across the top or bottom as
+/// one along a column.
+fn edge_changes(
+    coarse: &[Coarse],
+    pixels: &[[f32; 3]],
+    (w, h): (usize, usize),
+    jump: f32,
+) -> Vec<Changes> {
+    (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k % w, k / w);
+            let mut c = coarse[k].changes;
+            let me = coarse[k].corners;
+            let visible = |q: usize| {
+                (Vec3::from_array(pixels[k]) - Vec3::from_array(pixels[q]))
+                    .abs()
+                    .max_element()
+                    > jump
+            };
+            // (neighbour, our two samples, its two facing ones, along rows?)
+            let mut sides = [None; 4];
+            if i > 0 {
+                sides[0] = Some((k - 1, [0, 2], [1, 3], true));
+            }
+            if i + 1 < w {
+                sides[1] = Some((k + 1, [1, 3], [0, 2], true));
+            }
+            if j > 0 {
+                sides[2] = Some((k - w, [0, 1], [2, 3], false));
+            }
+            if j + 1 < h {
+                sides[3] = Some((k + w, [2, 3], [0, 1], false));
+            }
+            for (q, ours, theirs, rows) in sides.into_iter().flatten() {
+                let other = coarse[q].corners;
+                let differ = (0..2).filter(|&s| me[ours[s]] != other[theirs[s]]).count();
+                if differ > 0 && visible(q) {
+                    if rows {
+                        c.along_rows += differ;
+                    } else {
+                        c.along_columns += differ;
+                    }
+                }
+            }
+            c
+        })
+        .collect()
 }
 
 /// Radiance on a perceptual scale, where the refinement thresholds apply:
@@ -1058,6 +1254,86 @@ pub fn supersample<P: Send>(
     Ok(())
 }
 
+/// [`supersample`]'s n×n grid, integrated across the edges where it
+/// straddles one: a pixel whose samples see more than one regime, or one
+/// regime that is not every neighbour's (an edge between the grids, near
+/// the side), is the integral across its edges at
+/// [`EdgeQuality::REFERENCE`] (within Δ·4·10⁻⁶ of the box average for a
+/// jump Δ, where no edge is finer than 1/32 of a pixel). The bench's
+/// reference for the toolbox's scenes with exact surfaces; meshes (whose
+/// edges the rasteriser draws) take the plain grid.
+///
+/// # Errors
+/// As [`supersample`].
+pub fn supersample_edges<P: Send>(
+    scene: &Scene,
+    width: usize,
+    height: usize,
+    n: usize,
+    out: &mut [P],
+    put: impl Fn([f64; 3]) -> P + Sync,
+) -> Result<(), String> {
+    let maps = Maps::load(scene)?;
+    if maps.mesh.is_some() || !(1..=MAX_GRID).contains(&n) || out.len() < width * height {
+        return supersample(scene, width, height, n, out, put);
+    }
+    let tb = Toolbox::new(scene, &maps);
+    let f = *tb.frame();
+    let (w, h) = (width, height);
+    // 1. The grid, and each pixel's one regime (None: more than one).
+    let grid: Vec<([f64; 3], Option<u64>)> = (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let (mut sum, mut regime, mut mixed) = (DVec3::ZERO, None, false);
+            for_grid(&f, (k % w, k / w), (w, h), n, |_, x, y| {
+                let (c, r) = tb.sample_regime(x, y);
+                sum += c.as_dvec3();
+                mixed |= regime.is_some_and(|q| q != r);
+                regime = Some(r);
+            });
+            ((sum / (n * n) as f64).to_array(), regime.filter(|_| !mixed))
+        })
+        .collect();
+    // 2. Across the edges where a pixel or its neighbourhood has one.
+    let values: Vec<[f64; 3]> = (0..w * h)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k % w, k / w);
+            let own = grid[k].1;
+            let near = (j.saturating_sub(1)..(j + 2).min(h))
+                .flat_map(|b| (i.saturating_sub(1)..(i + 2).min(w)).map(move |a| b * w + a))
+                .all(|q| own.is_some() && grid[q].1 == own);
+            if near {
+                return grid[k].0;
+            }
+            let rect = Rect {
+                x0: f.x_edge(i as f64, w),
+                x1: f.x_edge(i as f64 + 1.0, w),
+                y0: f.y_edge(j as f64, h),
+                y1: f.y_edge(j as f64 + 1.0, h),
+            };
+            let axis = if own.is_some() {
+                Axis::Rows
+            } else {
+                grid_axis(&tb, (i, j), (w, h))
+            };
+            tb.edge_mean(rect, axis, EdgeQuality::REFERENCE)
+                .0
+                .as_dvec3()
+                .to_array()
+        })
+        .collect();
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = put(v);
+    }
+    Ok(())
+}
+
+/// The lines that cross the edges an 8×8 grid's regimes see in pixel (i, j).
+fn grid_axis(tb: &Toolbox<'_>, ij: (usize, usize), wh: (usize, usize)) -> Axis {
+    tb.grid(ij, wh, FINE).changes.axis()
+}
+
 impl Toolbox<'_> {
     /// A hit on the mesh at world position `p` with interpolated normal `n`:
     /// the maps see the point's direction on the unit sphere.
@@ -1169,8 +1445,9 @@ impl EarthFrame {
 /// aa runs in two passes: every pixel's 2×2 grid first; then the pixels
 /// whose grid spreads by more than [`REFINE_SPREAD`], or whose mean bends
 /// away from its neighbours' (a second difference above [`REFINE_BEND`]:
-/// an edge the 2×2 grid straddled without a sample on its far side), are
-/// redone with an 8×8 grid (the thresholds: `refine`).
+/// an edge the 2×2 grid straddled without a sample on its far side; the
+/// thresholds: `refine`), or that have a part in an edge the 2×2 grids see
+/// (see [`edge_changes`]), are integrated across their edges ([`edges`]).
 pub(crate) fn render_into(
     scene: &Scene,
     settings: &RenderSettings,
@@ -1201,37 +1478,54 @@ pub(crate) fn render_into(
         };
     }
     let mut spread = vec![0.0f32; w * h];
+    let mut coarse = vec![Coarse::default(); w * h];
     film.pixels_mut()
         .par_chunks_mut(w.max(1))
         .zip(spread.par_chunks_mut(w.max(1)))
+        .zip(coarse.par_chunks_mut(w.max(1)))
         .enumerate()
-        .for_each(|(j, (row, sp))| {
-            for (i, (px, s)) in row.iter_mut().zip(sp.iter_mut()).enumerate() {
-                let (mean, range) = tb.coarse(i, j, w, h);
-                *px = mean.to_array();
-                *s = range;
+        .for_each(|(j, ((row, sp), co))| {
+            for (i, ((px, s), c)) in row.iter_mut().zip(sp).zip(co).enumerate() {
+                let g = tb.grid((i, j), (w, h), COARSE);
+                *px = g.mean.to_array();
+                *s = g.spread;
+                *c = Coarse {
+                    // An edge whose jump a bound of 1/255 could see.
+                    changes: if g.jump > refine.edge_jump {
+                        g.changes
+                    } else {
+                        Changes::default()
+                    },
+                    corners: g.corners,
+                };
             }
         });
-    let flags = refine_flags(film.pixels(), &spread, (w, h), refine);
+    let mut flags = refine_flags(film.pixels(), &spread, (w, h), refine);
+    // Every pixel with a part in an edge the 2×2 grids see is integrated
+    // across it, whatever the eye makes of the jump.
+    let changes = edge_changes(&coarse, film.pixels(), (w, h), refine.edge_jump);
+    for (f, c) in flags.iter_mut().zip(&changes) {
+        *f |= c.any();
+    }
     let refined = AtomicU64::new(0);
     film.pixels_mut()
         .par_chunks_mut(w.max(1))
         .enumerate()
         .for_each(|(j, row)| {
-            let mut n = 0;
+            let (mut n, mut taken) = (0, 0);
             for (i, px) in row.iter_mut().enumerate() {
                 if flags[j * w + i] {
-                    *px = tb.grid_mean(i, j, w, h, FINE).to_array();
+                    let (v, k) = tb.refined((i, j), (w, h), changes[j * w + i]);
+                    *px = v.to_array();
                     n += 1;
+                    taken += k;
                 }
             }
             refined.fetch_add(n, Ordering::Relaxed);
+            samples.fetch_add(taken, Ordering::Relaxed);
         });
     let refined = refined.into_inner();
-    samples.fetch_add(
-        (w * h * COARSE * COARSE) as u64 + refined * (FINE * FINE) as u64,
-        Ordering::Relaxed,
-    );
+    samples.fetch_add((w * h * COARSE * COARSE) as u64, Ordering::Relaxed);
     RenderStats {
         samples: samples.into_inner(),
         hard_pixels: refined,
@@ -1243,6 +1537,86 @@ mod tests {
     use super::*;
     use crate::render::camera::Camera;
     use crate::shade::{ShadingPoint, radiance};
+
+    /// The toolbox's aa on the lab sphere, whose edges (the silhouette, the
+    /// terminator where the gated specular jumps) it integrates across as
+    /// it does a cone's or a shadow's, against the exact reference of
+    /// `crate::reference`: the Foundation's bound, 1/255 in every pixel, in
+    /// its cases with n ≤ 100 (narrower highlights are the exact renderer's
+    /// to find; the toolbox samples), measured at 96² worst 3.0e-3 (Phong,
+    /// n = 100, lit from behind). One case misses it: Phong with n = 1 lit
+    /// from behind, whose lit crescent ends in tips thinner than a quarter
+    /// pixel that no sample sees (4 pixels, up to 8.0e-3); the exact
+    /// renderer places them analytically.
+    #[test]
+    fn lab_sphere_aa_meets_the_foundation_bound() {
+        use crate::reference::{Quality, Reference};
+        let n_px = 96;
+        let grazing = 89f32.to_radians();
+        let lights = [
+            Vec3::ONE.normalize(),
+            Vec3::new(grazing.sin(), 0.0, grazing.cos()),
+            Vec3::new(0.5, 0.5, -std::f32::consts::FRAC_1_SQRT_2),
+        ];
+        let cases = [
+            (Model::Lambert, 1.0),
+            (Model::Phong, 1.0),
+            (Model::Phong, 10.0),
+            (Model::Phong, 100.0),
+            (Model::BlinnPhong, 1.0),
+            (Model::BlinnPhong, 10.0),
+            (Model::BlinnPhong, 100.0),
+        ];
+        let mut worst = 0.0f64;
+        for (model, shininess) in cases {
+            for l in lights {
+                let lambert = model == Model::Lambert;
+                let scene = Scene {
+                    material: Material {
+                        ka: 0.0,
+                        kd: if lambert { 1.0 } else { 0.0 },
+                        ks: if lambert { 0.0 } else { 1.0 },
+                        shininess,
+                        ..Material::default()
+                    },
+                    model,
+                    lights: vec![Light::Directional {
+                        direction: l,
+                        color: Vec3::ONE,
+                    }],
+                    ambient_light: Vec3::ONE,
+                    ..Scene::default()
+                };
+                let maps = Maps::load(&scene).unwrap();
+                let mut film = Film::new(n_px, n_px);
+                render_into(
+                    &scene,
+                    &RenderSettings::new(n_px, n_px),
+                    &mut film,
+                    &maps,
+                    Refine::DEFAULT,
+                );
+                let want = Reference::new(&scene).aa_image(n_px, n_px, Quality::STANDARD);
+                let (mut case_worst, mut over) = (0.0f64, 0);
+                for (got, r) in film.pixels().iter().zip(&want.px) {
+                    let e = (0..3)
+                        .map(|c| (f64::from(got[c]) - r.value[c]).abs())
+                        .fold(0.0, f64::max);
+                    case_worst = case_worst.max(e);
+                    over += usize::from(e > 1.0 / 255.0);
+                }
+                println!("{model} n={shininess} L={l}: worst {case_worst:.2e}, {over} over");
+                if model == Model::Phong && shininess == 1.0 && l.z < 0.0 {
+                    // Lit from behind: the crescent's tips, thinner than the
+                    // probes' spacing, go unseen in 4 pixels (up to 8.0e-3).
+                    assert!(case_worst < 1e-2 && over <= 4, "{case_worst}, {over}");
+                } else {
+                    worst = worst.max(case_worst);
+                }
+            }
+        }
+        assert!(worst <= 1.0 / 255.0, "{worst}");
+    }
 
     /// In the lab view the toolbox is the lab sphere: the same shading at
     /// every pixel centre as the scalar shading function.
