@@ -52,14 +52,23 @@ pub const FACTORS: [f32; 12] = [
 /// How far [`pick`] lets a setting fall behind the most refined one, in
 /// every case: its RMS error by this factor…
 pub const PICK_RMS: f64 = 1.05;
+/// …or to this RMS error (a sixteenth of an 8-bit step), which no 8-bit
+/// picture shows: with the aa integrating across edges the finest settings
+/// reach 10⁻⁶, where a ratio means nothing…
+pub const PICK_RMS_FLOOR: f64 = 1.0 / 4096.0;
 /// …and its share of 8-bit values off by this much (one point); its
-/// largest 8-bit error not at all.
+/// largest 8-bit error not at all; and where the most refined setting
+/// meets the Foundation's bound, 1/255 in every pixel, so must it.
 pub const PICK_OFF: f64 = 0.01;
+
+/// The Foundation's bound on an aa pixel, in radiance.
+pub const FOUNDATION_BOUND: f64 = 1.0 / 255.0;
 
 /// The sweep's choice: the largest finite factor (the fewest refinements)
 /// whose every case keeps the most refined setting's (the first point's)
-/// largest 8-bit error, an RMS error within [`PICK_RMS`] of its and a
-/// share of values off within [`PICK_OFF`]. Counted in refinements, not
+/// largest 8-bit error, an RMS error within [`PICK_RMS`] of its (or under
+/// [`PICK_RMS_FLOOR`]), a share of values off within [`PICK_OFF`], and
+/// [`FOUNDATION_BOUND`] where the first point meets it. Counted in refinements, not
 /// time, so the choice does not depend on the machine's mood. `None`
 /// when no case was swept or not even the finest setting qualifies.
 #[must_use]
@@ -71,8 +80,9 @@ pub fn pick(cases: &[SweepCase]) -> Option<f32> {
         cases.iter().all(|c| {
             let (best, p) = (&c.points[0], &c.points[k]);
             p.srgb_max_steps <= best.srgb_max_steps
-                && p.rms_error <= best.rms_error * PICK_RMS
+                && p.rms_error <= (best.rms_error * PICK_RMS).max(PICK_RMS_FLOOR)
                 && p.srgb_off <= best.srgb_off + PICK_OFF
+                && (best.max_error > FOUNDATION_BOUND || p.max_error <= FOUNDATION_BOUND)
         })
     };
     (0..FACTORS.len())
@@ -399,8 +409,9 @@ impl SweepReport {
         let _ = writeln!(
             s,
             "\nthe pick (the fewest refinements keeping, in every case, the ×0 setting's 8-bit max, its RMS error within {:.0}% \
-             and its share of 8-bit values off within {:.0} point): {}",
+             (or under {:.1e}), its share of 8-bit values off within {:.0} point, and 1/255 in every pixel where ×0 meets it): {}",
             100.0 * (PICK_RMS - 1.0),
+            PICK_RMS_FLOOR,
             100.0 * PICK_OFF,
             self.pick.map_or("none".to_string(), factor_label),
         );

@@ -278,21 +278,26 @@ fn the_refinement_sweep_orders_its_settings() {
     assert!(report.table().contains("×1 (the default)"));
     assert!(report.table().contains("the pick ("));
     // The pick's rule, on the measured points and on altered ones.
-    use super::sweep::{PICK_OFF, PICK_RMS, pick};
+    use super::sweep::{FOUNDATION_BOUND, PICK_OFF, PICK_RMS, PICK_RMS_FLOOR, pick};
     assert_eq!(pick(&report.cases), report.pick);
     let chosen = report.pick.expect("the finest setting always qualifies");
     let k = FACTORS.iter().position(|&f| f == chosen).expect("a factor");
     let best = &points[0];
     assert!(
         points[k].srgb_max_steps <= best.srgb_max_steps
-            && points[k].rms_error <= best.rms_error * PICK_RMS
+            && points[k].rms_error <= (best.rms_error * PICK_RMS).max(PICK_RMS_FLOOR)
             && points[k].srgb_off <= best.srgb_off + PICK_OFF
+            && (best.max_error > FOUNDATION_BOUND || points[k].max_error <= FOUNDATION_BOUND)
     );
     let mut cases = report.cases.clone();
     let finest = cases[0].points[0].clone();
     for p in &mut cases[0].points {
-        (p.srgb_max_steps, p.rms_error, p.srgb_off) =
-            (finest.srgb_max_steps, finest.rms_error, finest.srgb_off);
+        (p.srgb_max_steps, p.rms_error, p.srgb_off, p.max_error) = (
+            finest.srgb_max_steps,
+            finest.rms_error,
+            finest.srgb_off,
+            FOUNDATION_BOUND / 2.0,
+        );
     }
     let last = FACTORS.len() - 2;
     assert_eq!(
@@ -302,8 +307,10 @@ fn the_refinement_sweep_orders_its_settings() {
     );
     cases[0].points[last].srgb_off += 1.1 * PICK_OFF;
     assert_eq!(pick(&cases), Some(FACTORS[last - 1]));
-    cases[0].points[last - 1].rms_error *= 1.01 * PICK_RMS;
+    cases[0].points[last - 1].rms_error = 1.01 * (finest.rms_error * PICK_RMS).max(PICK_RMS_FLOOR);
     assert_eq!(pick(&cases), Some(FACTORS[last - 2]));
+    cases[0].points[last - 2].max_error = 1.5 * FOUNDATION_BOUND;
+    assert_eq!(pick(&cases), Some(FACTORS[last - 3]));
     for p in &mut cases[0].points[1..] {
         p.srgb_max_steps += 1;
     }
