@@ -1337,9 +1337,9 @@ mod edges {
         out
     }
 
-    /// Measured at 40²: the toolbox's aa worst 1.?e-3 (bound 1/255 =
+    /// Measured at 40²: the toolbox's aa worst 1.79e-3 (bound 1/255 =
     /// 3.9e-3); a uniform 8×8 grid, what its refined pixels took before,
-    /// worst ?e-2, so the bound is one the old aa fails.
+    /// worst 1.60e-2, so the bound is one the old aa fails.
     #[test]
     fn hard_edges_on_the_plane_meet_the_foundation_bound() {
         let scene = scene();

@@ -12,7 +12,9 @@
 //! spot's cone, a shadow, the terminator, each located by bisection).
 //! tests/toolbox.rs holds it to the Foundation's 1/255 in every pixel on
 //! the plane against a reference that knows where the edges are, and the
-//! unit tests on the lab sphere against the exact one. Meshes take the
+//! unit tests on the lab sphere against the exact one. A pixel refined
+//! for its spread or bend without an edge in its 2×2 grid takes an 8×8
+//! grid (texture), across its edges if that grid sees one. Meshes take the
 //! rasteriser's 8×8 grid where they need more than 2×2.
 
 use super::camera::{CameraFrame, Ray};
@@ -748,8 +750,9 @@ impl<'a> Toolbox<'a> {
 
     /// The aa value of a pixel its 2×2 grid did not settle: the integral
     /// across its edges (see [`edges`]), the lines crossing them as the
-    /// 2×2 grid's regimes suggest (`coarse`). Returns the value and the
-    /// samples taken.
+    /// 2×2 grid's regimes suggest (`coarse`), or where those saw no edge an
+    /// 8×8 grid (across its edges if it sees one). Returns the value and
+    /// the samples taken.
     fn refined(
         &self,
         (i, j): (usize, usize),
@@ -762,7 +765,19 @@ impl<'a> Toolbox<'a> {
             y0: self.frame.y_edge(j as f64, h),
             y1: self.frame.y_edge(j as f64 + 1.0, h),
         };
-        self.edge_mean(rect, coarse.axis(), EdgeQuality::RENDER)
+        if coarse.any() {
+            return self.edge_mean(rect, coarse.axis(), EdgeQuality::RENDER);
+        }
+        // No edge the 2×2 grid saw: an 8×8 grid, which resolves texture
+        // (the Earth's graticule, a checker, a bump map) better than the
+        // lines' probes, unless it finds an edge after all.
+        let fine = self.grid((i, j), (w, h), FINE);
+        let taken = (FINE * FINE) as u64;
+        if fine.changes.any() {
+            let (v, n) = self.edge_mean(rect, fine.changes.axis(), EdgeQuality::RENDER);
+            return (v, n + taken);
+        }
+        (fine.mean, taken)
     }
 }
 
@@ -1447,7 +1462,9 @@ impl EarthFrame {
 /// away from its neighbours' (a second difference above [`REFINE_BEND`]:
 /// an edge the 2×2 grid straddled without a sample on its far side; the
 /// thresholds: `refine`), or that have a part in an edge the 2×2 grids see
-/// (see [`edge_changes`]), are integrated across their edges ([`edges`]).
+/// (see [`edge_changes`]), are integrated across their edges ([`edges`]),
+/// or where the 2×2 grid saw none, take an 8×8 grid (see
+/// [`Toolbox::refined`]).
 pub(crate) fn render_into(
     scene: &Scene,
     settings: &RenderSettings,
