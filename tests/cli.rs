@@ -950,6 +950,68 @@ bad! {
     lesson_step_out_of_range: ["--lesson", "diffuse", "--step", "999", "--out", "x.png"] => "--step", 2;
     lesson_text_step: ["--lesson", "light-and-surfaces", "--step", "0", "--out", "x.png"] => "--step", 2;
     lesson_bad_choice: ["--lesson", "diffuse", "--step", "1", "--choice", "Z", "--out", "x.png"] => "--choice", 2;
+    // A step brings its own scene: flags that would be ignored are refused.
+    lesson_with_a_model: ["--lesson", "diffuse", "--step", "3", "--model", "phong", "--out", "x.png"] => "--model", 2;
+    lesson_with_a_light: ["--lesson", "diffuse", "--step", "3", "--light-dir", "1,0,1", "--out", "x.png"] => "--light-dir", 2;
+    lesson_with_a_diagram: ["--lesson", "diffuse", "--step", "3", "--diagram", "lobes", "--out", "x.png"] => "--diagram", 2;
+    lesson_without_out_or_repeat: ["--lesson", "diffuse", "--step", "3"] => "--out", 2;
+    step_without_lesson: ["--step", "3", "--size", "16", "--out", "x.png"] => "--step", 2;
+    choice_without_lesson: ["--choice", "B", "--size", "16", "--out", "x.png"] => "--choice", 2;
+    student_without_lesson: ["--student", "ada", "--size", "16", "--out", "x.png"] => "--student", 2;
+}
+
+#[test]
+fn render_times_a_lesson_step() {
+    let dir = tempdir();
+    let timed = run_in(
+        dir.path(),
+        &[
+            "render",
+            "--lesson",
+            "spot-lights",
+            "--step",
+            "1",
+            "--size",
+            "32",
+            "--repeat",
+            "2",
+        ],
+    );
+    assert_eq!(timed.code, Some(0), "{}", timed.stderr);
+    let line = timed.stdout.trim();
+    assert!(
+        line.starts_with("median ") && line.ends_with(" over 2 frames"),
+        "{line}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no --out, no file"
+    );
+    // With --out the last frame is written, the same image as without
+    // --repeat.
+    for (name, extra) in [("t.pfm", &["--repeat", "1"][..]), ("o.pfm", &[][..])] {
+        let mut argv = vec![
+            "render",
+            "--lesson",
+            "spot-lights",
+            "--step",
+            "1",
+            "--size",
+            "32",
+            "--student",
+            "ada",
+            "--out",
+            name,
+        ];
+        argv.extend_from_slice(extra);
+        let r = run_in(dir.path(), &argv);
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+    }
+    assert_eq!(
+        std::fs::read(dir.path().join("t.pfm")).unwrap(),
+        std::fs::read(dir.path().join("o.pfm")).unwrap()
+    );
 }
 
 #[test]

@@ -11,7 +11,7 @@ mod report;
 mod timing;
 
 use clap::error::{ContextKind, ContextValue, ErrorKind};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use parse::{Rgb, Size};
 use shadelab::render::camera::Camera;
 use shadelab::render::mesh::Shading;
@@ -617,6 +617,8 @@ pub struct RenderArgs {
 
     /// Render a lesson's step instead of flags' scene (with --step): its
     /// scene, diagram, compare panels side by side, or question figure.
+    /// The step brings its own scene: only --step, --choice, --student,
+    /// --lessons, --size, --pixel, --tolerance, --out and --repeat apply.
     #[arg(long, value_name = "ID", help_heading = "Lessons")]
     pub lesson: Option<String>,
 
@@ -643,11 +645,73 @@ pub struct RenderArgs {
 
     /// Time the renderer: render N + 1 frames from scratch (the first is a
     /// warm-up, not counted) and print `median … ms, min … ms, max … ms over
-    /// N frames` (render time only, no encoding). With --out, also writes the
-    /// last frame, silently.
+    /// N frames` (render time only, no encoding). With --lesson, each frame
+    /// is the whole step (its scenes built, its panels rendered and laid
+    /// out). With --out, also writes the last frame, silently.
     #[arg(long, value_name = "N", value_parser = parse::repeat, allow_hyphen_values = true,
           help_heading = "Output")]
     pub repeat: Option<u64>,
+
+    /// The flags given on the command line (not from defaults), as
+    /// `--name`: what `--lesson` checks the others against.
+    #[arg(skip)]
+    pub given: Vec<String>,
+}
+
+/// The flags that apply to a lesson's step: the step brings its own scene,
+/// camera and lights, so every other render flag would be ignored.
+const LESSON_FLAGS: [&str; 10] = [
+    "--lesson",
+    "--step",
+    "--choice",
+    "--student",
+    "--lessons",
+    "--size",
+    "--pixel",
+    "--tolerance",
+    "--out",
+    "--repeat",
+];
+
+/// The flags that only mean something with `--lesson`.
+const LESSON_ONLY_FLAGS: [&str; 4] = ["--step", "--choice", "--student", "--lessons"];
+
+/// The flags of `cmd` that `matches` has from the command line (not from
+/// a default), as `--name`; argument groups are not flags.
+fn given_flags(cmd: &clap::Command, matches: &clap::ArgMatches) -> Vec<String> {
+    cmd.get_arguments()
+        .filter(|a| {
+            matches.value_source(a.get_id().as_str())
+                == Some(clap::parser::ValueSource::CommandLine)
+        })
+        .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+        .collect()
+}
+
+/// Refuses render flags that the choice of `--lesson` (or its absence)
+/// would leave unused, rather than ignore them.
+fn check_lesson_flags(args: &RenderArgs) -> Result<(), CliError> {
+    if args.lesson.is_some() {
+        if let Some(f) = args
+            .given
+            .iter()
+            .find(|f| !LESSON_FLAGS.contains(&f.as_str()))
+        {
+            return Err(CliError::Usage(format!(
+                "{f}: a lesson's step brings its own scene, camera and lights; with --lesson only {} apply",
+                LESSON_FLAGS[1..].join(", ")
+            )));
+        }
+    } else if let Some(f) = args
+        .given
+        .iter()
+        .find(|f| LESSON_ONLY_FLAGS.contains(&f.as_str()))
+    {
+        return Err(CliError::Usage(format!(
+            "{f}: applies to a lesson's step; give --lesson ID too (see `shadelab lessons`)"
+        )));
+    }
+    Ok(())
 }
 
 /// A failure, with the message shown after `error: `.
@@ -994,17 +1058,20 @@ fn render_lesson(args: &RenderArgs, id: &str) -> Result<String, CliError> {
     let step = args.step.ok_or_else(|| {
         CliError::Usage("--step: required with --lesson (see `shadelab lessons`)".into())
     })?;
-    let out = args.out.as_ref().ok_or_else(|| {
-        CliError::Usage(
-            "--out: required with --lesson; expected a file name ending in .png, .pfm or .exr"
+    let out = args.out.as_ref();
+    if out.is_none() && args.repeat.is_none() {
+        return Err(CliError::Usage(
+            "--out: required with --lesson unless --repeat is given; expected a file name ending in .png, .pfm or .exr"
                 .into(),
-        )
-    })?;
-    if FilmFormat::from_path(out).is_none() {
-        let e = FilmError::UnknownFormat(out.display().to_string());
-        return Err(CliError::Usage(format!("--out: {e}")));
+        ));
     }
-    probe_writable(out)?;
+    if let Some(out) = out {
+        if FilmFormat::from_path(out).is_none() {
+            let e = FilmError::UnknownFormat(out.display().to_string());
+            return Err(CliError::Usage(format!("--out: {e}")));
+        }
+        probe_writable(out)?;
+    }
     let c = course::course(args.lessons.as_ref())?;
     let settings = RenderSettings {
         width: args.size.width,
@@ -1012,18 +1079,41 @@ fn render_lesson(args: &RenderArgs, id: &str) -> Result<String, CliError> {
         pixel: args.pixel,
         tolerance: args.tolerance,
     };
-    let film = course::render_step(&c, id, step, args.choice, &args.student, &settings)?;
-    write_film(&film, out)?;
-    Ok(format!(
-        "wrote {} ({}×{}, lesson {id}, step {step})",
-        out.display(),
-        film.width(),
-        film.height()
-    ))
+    let render = || course::render_step(&c, id, step, args.choice, &args.student, &settings);
+    let (film, line) = if let Some(n) = args.repeat {
+        // Each frame is the step from scratch: its scenes built, their maps
+        // loaded, every panel rendered and laid out (as the command renders
+        // it once), without encoding.
+        let mut times = Vec::new();
+        let mut film = render()?;
+        for _ in 0..n {
+            let start = Instant::now();
+            film = render()?;
+            times.push(start.elapsed());
+        }
+        let line = timing::summarize(&times)
+            .expect("n ≥ 1 frames are timed")
+            .to_string();
+        (film, line)
+    } else {
+        let film = render()?;
+        let line = format!(
+            "wrote {} ({}×{}, lesson {id}, step {step})",
+            out.map(|o| o.display().to_string()).unwrap_or_default(),
+            film.width(),
+            film.height()
+        );
+        (film, line)
+    };
+    if let Some(out) = out {
+        write_film(&film, out)?;
+    }
+    Ok(line)
 }
 
 /// `shadelab render`: returns the line to print on success.
 pub fn render(args: &RenderArgs) -> Result<String, CliError> {
+    check_lesson_flags(args)?;
     if let Some(id) = &args.lesson {
         return render_lesson(args, id);
     }
@@ -1118,8 +1208,22 @@ fn fail(message: &str, code: u8) -> ExitCode {
 
 /// The program.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    let cmd = Cli::command();
+    let parsed = cmd
+        .clone()
+        .try_get_matches()
+        .and_then(|m| Ok((Cli::from_arg_matches(&m)?, m)));
+    let cli = match parsed {
+        Ok((mut cli, matches)) => {
+            if let (Some(Command::Render(args)), Some(("render", sub)), Some(render_cmd)) = (
+                &mut cli.command,
+                matches.subcommand(),
+                cmd.find_subcommand("render"),
+            ) {
+                args.given = given_flags(render_cmd, sub);
+            }
+            cli
+        }
         Err(err) => {
             return match err.kind() {
                 ErrorKind::DisplayHelp
@@ -1205,7 +1309,6 @@ pub fn main() -> ExitCode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::CommandFactory;
 
     fn args(line: &[&str]) -> Result<RenderArgs, clap::Error> {
         let mut argv = vec!["shadelab", "render"];
