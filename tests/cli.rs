@@ -958,6 +958,34 @@ bad! {
     step_without_lesson: ["--step", "3", "--size", "16", "--out", "x.png"] => "--step", 2;
     choice_without_lesson: ["--choice", "B", "--size", "16", "--out", "x.png"] => "--choice", 2;
     student_without_lesson: ["--student", "ada", "--size", "16", "--out", "x.png"] => "--student", 2;
+    // Diagram flags without the diagram that reads them.
+    theta_i_without_diagram: ["--theta-i", "40", "--size", "16", "--out", "x.png"] => "--theta-i", 2;
+    day_with_the_lobes_diagram: ["--diagram", "lobes", "--day", "172", "--size", "64", "--out", "x.png"] => "--day", 2;
+    lobe_n_with_a_lesson: ["--lesson", "diffuse", "--step", "3", "--lobe-n", "5", "--out", "x.png"] => "--lobe-n", 2;
+}
+
+#[test]
+fn diagram_flags_go_with_their_diagrams() {
+    let dir = tempdir();
+    for args in [
+        &["--diagram", "gonio", "--theta-i", "40"][..],
+        &[
+            "--diagram",
+            "vectors",
+            "--theta-i",
+            "40",
+            "--theta-o",
+            "-10",
+        ],
+        &["--diagram", "cube", "--cube-angle", "30"],
+        &["--diagram", "insolation", "--day", "172"],
+        &["--diagram", "lobes", "--lobe-n", "5"],
+    ] {
+        let mut argv = vec!["render", "--size", "64", "--out", "d.png"];
+        argv.extend_from_slice(args);
+        let r = run_in(dir.path(), &argv);
+        assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
+    }
 }
 
 #[test]

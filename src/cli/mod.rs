@@ -688,9 +688,18 @@ fn given_flags(cmd: &clap::Command, matches: &clap::ArgMatches) -> Vec<String> {
         .collect()
 }
 
-/// Refuses render flags that the choice of `--lesson` (or its absence)
-/// would leave unused, rather than ignore them.
-fn check_lesson_flags(args: &RenderArgs) -> Result<(), CliError> {
+/// The diagram flags and the diagrams that read them.
+const DIAGRAM_FLAGS: [(&str, &[DiagramKind]); 5] = [
+    ("--theta-i", &[DiagramKind::Gonio, DiagramKind::Vectors]),
+    ("--theta-o", &[DiagramKind::Vectors]),
+    ("--cube-angle", &[DiagramKind::Cube]),
+    ("--day", &[DiagramKind::Insolation]),
+    ("--lobe-n", &[DiagramKind::Lobes]),
+];
+
+/// Refuses render flags that the choice of `--lesson` or `--diagram` (or
+/// their absence) would leave unused, rather than ignore them.
+fn check_unused_flags(args: &RenderArgs) -> Result<(), CliError> {
     if args.lesson.is_some() {
         if let Some(f) = args
             .given
@@ -710,6 +719,20 @@ fn check_lesson_flags(args: &RenderArgs) -> Result<(), CliError> {
         return Err(CliError::Usage(format!(
             "{f}: applies to a lesson's step; give --lesson ID too (see `shadelab lessons`)"
         )));
+    }
+    for (flag, kinds) in DIAGRAM_FLAGS {
+        if args.given.iter().any(|f| f == flag) && !args.diagram.is_some_and(|d| kinds.contains(&d))
+        {
+            let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+            return Err(CliError::Usage(format!(
+                "{flag}: is read by --diagram {} only; {}",
+                names.join(" or --diagram "),
+                match args.diagram {
+                    Some(d) => format!("the {} diagram does not use it", d.name()),
+                    None => "give --diagram too, or leave it out".to_string(),
+                }
+            )));
+        }
     }
     Ok(())
 }
@@ -1113,7 +1136,7 @@ fn render_lesson(args: &RenderArgs, id: &str) -> Result<String, CliError> {
 
 /// `shadelab render`: returns the line to print on success.
 pub fn render(args: &RenderArgs) -> Result<String, CliError> {
-    check_lesson_flags(args)?;
+    check_unused_flags(args)?;
     if let Some(id) = &args.lesson {
         return render_lesson(args, id);
     }
