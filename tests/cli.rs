@@ -962,6 +962,43 @@ bad! {
     theta_i_without_diagram: ["--theta-i", "40", "--size", "16", "--out", "x.png"] => "--theta-i", 2;
     day_with_the_lobes_diagram: ["--diagram", "lobes", "--day", "172", "--size", "64", "--out", "x.png"] => "--day", 2;
     lobe_n_with_a_lesson: ["--lesson", "diffuse", "--step", "3", "--lobe-n", "5", "--out", "x.png"] => "--lobe-n", 2;
+    // Flags that modify another that is not given.
+    bump_strength_without_bump: ["--bump-strength", "0.05", "--size", "16", "--out", "x.png"] => "--bump-strength", 2;
+    shading_without_mesh: ["--shading", "gouraud", "--size", "16", "--out", "x.png"] => "--shading", 2;
+    no_renormalize_with_gouraud: ["--mesh", "uv:8", "--shading", "gouraud", "--no-renormalize", "--size", "16", "--out", "x.png"] => "--no-renormalize", 2;
+    sigma_with_phong: ["--model", "phong", "--sigma", "0.2", "--size", "16", "--out", "x.png"] => "--sigma", 2;
+    alpha_with_ward: ["--model", "ward", "--alpha", "0.2", "--size", "16", "--out", "x.png"] => "--alpha", 2;
+    albedo_with_cook_torrance: ["--model", "cook-torrance", "--albedo", "0.5", "--size", "16", "--out", "x.png"] => "--albedo", 2;
+    normal_map_y_down_alone: ["--normal-map-y-down", "--size", "16", "--out", "x.png"] => "--normal-map-y-down", 2;
+}
+
+#[test]
+fn modifier_flags_go_with_what_they_modify() {
+    let dir = tempdir();
+    for args in [
+        &["--bump", "bumps", "--bump-strength", "0.05"][..],
+        &["--mesh", "uv:8", "--shading", "phong", "--no-renormalize"],
+        &["--model", "oren-nayar", "--albedo", "0.5", "--sigma", "0.2"],
+        &["--model", "cook-torrance", "--alpha", "0.1", "--f0", "0.5"],
+        &["--model", "ward", "--alpha-x", "0.1", "--alpha-y", "0.2"],
+        &[
+            "--model",
+            "retroreflective",
+            "--albedo",
+            "0.5",
+            "--retro-weight",
+            "0.5",
+            "--retro-exponent",
+            "10",
+        ],
+        &["--model", "lambert-brdf", "--albedo", "0.5"],
+        &["--normal-map", "high-poly", "--normal-map-y-down"],
+    ] {
+        let mut argv = vec!["render", "--size", "16", "--out", "m.png"];
+        argv.extend_from_slice(args);
+        let r = run_in(dir.path(), &argv);
+        assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
+    }
 }
 
 #[test]

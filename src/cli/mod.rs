@@ -734,7 +734,69 @@ fn check_unused_flags(args: &RenderArgs) -> Result<(), CliError> {
             )));
         }
     }
+    if let Some((flag, needs)) = modifiers(args)
+        .into_iter()
+        .find(|(flag, needs)| needs.is_some() && args.given.iter().any(|f| f == flag))
+        .and_then(|(flag, needs)| needs.map(|n| (flag, n)))
+    {
+        return Err(CliError::Usage(format!(
+            "{flag}: modifies {needs}, which is not given; give it too, or leave {flag} out"
+        )));
+    }
     Ok(())
+}
+
+/// The flags that modify another, each with what it needs where `args`
+/// lack that (`None` where they have it).
+fn modifiers(args: &RenderArgs) -> [(&'static str, Option<&'static str>); 12] {
+    let brdf = match args.model {
+        parse::ModelChoice::Brdf(name) => name,
+        parse::ModelChoice::Lecture(_) => "",
+    };
+    let unless = |have: bool, needs: &'static str| (!have).then_some(needs);
+    let albedo = ["lambert-brdf", "oren-nayar", "retroreflective"].contains(&brdf);
+    let phong_mesh = args.mesh.is_some() && args.shading == Shading::Phong;
+    [
+        ("--bump-strength", unless(args.bump.is_some(), "--bump")),
+        (
+            "--normal-map-y-down",
+            unless(args.normal_map.is_some(), "--normal-map"),
+        ),
+        ("--shading", unless(args.mesh.is_some(), "--mesh")),
+        (
+            "--no-renormalize",
+            unless(phong_mesh, "a --mesh with --shading phong"),
+        ),
+        (
+            "--albedo",
+            unless(
+                albedo,
+                "--model lambert-brdf, oren-nayar or retroreflective",
+            ),
+        ),
+        (
+            "--sigma",
+            unless(brdf == "oren-nayar", "--model oren-nayar"),
+        ),
+        (
+            "--alpha",
+            unless(brdf == "cook-torrance", "--model cook-torrance"),
+        ),
+        (
+            "--f0",
+            unless(brdf == "cook-torrance", "--model cook-torrance"),
+        ),
+        ("--alpha-x", unless(brdf == "ward", "--model ward")),
+        ("--alpha-y", unless(brdf == "ward", "--model ward")),
+        (
+            "--retro-weight",
+            unless(brdf == "retroreflective", "--model retroreflective"),
+        ),
+        (
+            "--retro-exponent",
+            unless(brdf == "retroreflective", "--model retroreflective"),
+        ),
+    ]
 }
 
 /// A failure, with the message shown after `error: `.
