@@ -994,11 +994,16 @@ fn modifier_flags_go_with_what_they_modify() {
         &["--model", "lambert-brdf", "--albedo", "0.5"],
         &["--normal-map", "high-poly", "--normal-map-y-down"],
     ] {
-        let mut argv = vec!["render", "--size", "16", "--out", "m.png"];
-        argv.extend_from_slice(args);
-        let r = run_in(dir.path(), &argv);
-        assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
+        assert_renders(dir.path(), "16", args);
     }
+}
+
+/// `shadelab render --size SIZE --out x.png ARGS…` succeeds.
+fn assert_renders(dir: &Path, size: &str, args: &[&str]) {
+    let mut argv = vec!["render", "--size", size, "--out", "x.png"];
+    argv.extend_from_slice(args);
+    let r = run_in(dir, &argv);
+    assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
 }
 
 #[test]
@@ -1018,10 +1023,7 @@ fn diagram_flags_go_with_their_diagrams() {
         &["--diagram", "insolation", "--day", "172"],
         &["--diagram", "lobes", "--lobe-n", "5"],
     ] {
-        let mut argv = vec!["render", "--size", "64", "--out", "d.png"];
-        argv.extend_from_slice(args);
-        let r = run_in(dir.path(), &argv);
-        assert_eq!(r.code, Some(0), "{args:?}: {}", r.stderr);
+        assert_renders(dir.path(), "64", args);
     }
 }
 

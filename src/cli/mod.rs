@@ -658,6 +658,13 @@ pub struct RenderArgs {
     pub given: Vec<String>,
 }
 
+impl RenderArgs {
+    /// Whether `flag` (`--name`) was given on the command line.
+    fn gave(&self, flag: &str) -> bool {
+        self.given.iter().any(|f| f == flag)
+    }
+}
+
 /// The flags that apply to a lesson's step: the step brings its own scene,
 /// camera and lights, so every other render flag would be ignored.
 const LESSON_FLAGS: [&str; 10] = [
@@ -721,8 +728,7 @@ fn check_unused_flags(args: &RenderArgs) -> Result<(), CliError> {
         )));
     }
     for (flag, kinds) in DIAGRAM_FLAGS {
-        if args.given.iter().any(|f| f == flag) && !args.diagram.is_some_and(|d| kinds.contains(&d))
-        {
+        if args.gave(flag) && !args.diagram.is_some_and(|d| kinds.contains(&d)) {
             let names: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
             return Err(CliError::Usage(format!(
                 "{flag}: is read by --diagram {} only; {}",
@@ -736,8 +742,7 @@ fn check_unused_flags(args: &RenderArgs) -> Result<(), CliError> {
     }
     if let Some((flag, needs)) = modifiers(args)
         .into_iter()
-        .find(|(flag, needs)| needs.is_some() && args.given.iter().any(|f| f == flag))
-        .and_then(|(flag, needs)| needs.map(|n| (flag, n)))
+        .find_map(|(flag, needs)| needs.filter(|_| args.gave(flag)).map(|n| (flag, n)))
     {
         return Err(CliError::Usage(format!(
             "{flag}: modifies {needs}, which is not given; give it too, or leave {flag} out"

@@ -759,12 +759,7 @@ impl<'a> Toolbox<'a> {
         (w, h): (usize, usize),
         coarse: Changes,
     ) -> (Vec3, u64) {
-        let rect = Rect {
-            x0: self.frame.x_edge(i as f64, w),
-            x1: self.frame.x_edge(i as f64 + 1.0, w),
-            y0: self.frame.y_edge(j as f64, h),
-            y1: self.frame.y_edge(j as f64 + 1.0, h),
-        };
+        let rect = pixel_rect(&self.frame, (i, j), (w, h));
         if coarse.any() {
             return self.edge_mean(rect, coarse.axis(), EdgeQuality::RENDER);
         }
@@ -1321,18 +1316,12 @@ pub fn supersample_edges<P: Send>(
             if near {
                 return grid[k].0;
             }
-            let rect = Rect {
-                x0: f.x_edge(i as f64, w),
-                x1: f.x_edge(i as f64 + 1.0, w),
-                y0: f.y_edge(j as f64, h),
-                y1: f.y_edge(j as f64 + 1.0, h),
-            };
             let axis = if own.is_some() {
                 Axis::Rows
             } else {
-                grid_axis(&tb, (i, j), (w, h))
+                tb.grid((i, j), (w, h), FINE).changes.axis()
             };
-            tb.edge_mean(rect, axis, EdgeQuality::REFERENCE)
+            tb.edge_mean(pixel_rect(&f, (i, j), (w, h)), axis, EdgeQuality::REFERENCE)
                 .0
                 .as_dvec3()
                 .to_array()
@@ -1344,9 +1333,14 @@ pub fn supersample_edges<P: Send>(
     Ok(())
 }
 
-/// The lines that cross the edges an 8×8 grid's regimes see in pixel (i, j).
-fn grid_axis(tb: &Toolbox<'_>, ij: (usize, usize), wh: (usize, usize)) -> Axis {
-    tb.grid(ij, wh, FINE).changes.axis()
+/// Pixel (i, j)'s square in the image plane of a w×h image.
+fn pixel_rect(f: &CameraFrame, (i, j): (usize, usize), (w, h): (usize, usize)) -> Rect {
+    Rect {
+        x0: f.x_edge(i as f64, w),
+        x1: f.x_edge(i as f64 + 1.0, w),
+        y0: f.y_edge(j as f64, h),
+        y1: f.y_edge(j as f64 + 1.0, h),
+    }
 }
 
 impl Toolbox<'_> {
