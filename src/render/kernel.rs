@@ -164,20 +164,6 @@ pub(crate) fn fill_rgb(out: &mut [[f32; 3]], c: [f32; 3]) {
     chunks.into_remainder().fill(c);
 }
 
-/// Writes the batch's radiance into pixels, interleaving the channels.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "x86_64+sse4.1",
-))]
-pub(crate) fn write_rgb(batch: &Batch, out: &mut [[f32; 3]]) {
-    let n = out.len();
-    let (r, g, b) = (&batch.r[..n], &batch.g[..n], &batch.b[..n]);
-    for k in 0..n {
-        out[k] = [r[k], g[k], b[k]];
-    }
-}
-
 /// Computes Lo for every point of the batch.
 ///
 /// Compiled for AVX-512, AVX2 + FMA and the x86-64 baseline, chosen at run
@@ -368,6 +354,187 @@ fn specular(
     }
 }
 
+/// Centre mode's kernel: Lo at the pixel centres `xs` of one chord of the
+/// disk at height y (every point inside it, see [`chord`]), written
+/// straight into the row's pixels; `spec[l]` is light l's range of
+/// indices into `xs` where its specular term is evaluated, as in
+/// [`Batch::spec_ranges`].
+///
+/// The same arithmetic in the same order as [`shade`] for points inside the
+/// disk (the mask is 1 there, and x·1 = x), so the pixels have the bits
+/// that [`shade`] gives; but in one pass per term over interleaved pixels,
+/// where the batch path makes eight over channel-major columns and then
+/// interleaves. `nz` is scratch.
+///
+/// The loops here index every slice by k: as plain counted loops over
+/// slices cut to one length LLVM vectorises them (a zip of the slices
+/// with a closure per point was not, and ran six times slower).
+#[allow(clippy::needless_range_loop)]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+pub(crate) fn shade_chord(
+    frame: &Frame,
+    (xs, y): (&[f32], f32),
+    spec: &[(usize, usize)],
+    nz: &mut Vec<f32>,
+    out: &mut [[f32; 3]],
+) {
+    let n = xs.len().min(out.len());
+    let (xs, out) = (&xs[..n], &mut out[..n]);
+    nz.resize(n, 0.0);
+    let nz = &mut nz[..n];
+    for k in 0..n {
+        let x = xs[k];
+        nz[k] = (1.0 - (x * x + y * y)).max(0.0).sqrt();
+    }
+    let points = Chord { xs, nz, y };
+    let (bg, a) = (frame.background, frame.ambient);
+    // `shade` writes bg + m·(a − bg) with the mask m = 1.
+    let base: [f32; 3] = std::array::from_fn(|c| bg[c] + (a[c] - bg[c]));
+    // The first light's diffuse term is added as the pixel is first
+    // written; every later term adds to it in place.
+    let mut from = 0;
+    match frame.lights.first() {
+        Some(
+            light @ FrameLight {
+                diffuse: true,
+                kind: FrameLightKind::Directional { l, .. },
+                ..
+            },
+        ) => {
+            let (kd, l) = (light.kd, *l);
+            for k in 0..n {
+                let v = lambert(points.n(k), l);
+                out[k] = std::array::from_fn(|c| base[c] + kd[c] * v);
+            }
+            chord_light(frame, light, false, spec.first(), points, out);
+            from = 1;
+        }
+        _ => fill_rgb(out, base),
+    }
+    for (li, light) in frame.lights.iter().enumerate().skip(from) {
+        chord_light(frame, light, true, spec.get(li), points, out);
+    }
+}
+
+/// The points of a chord: x per point, y for all, and the normal's z.
+#[derive(Clone, Copy)]
+struct Chord<'a> {
+    xs: &'a [f32],
+    nz: &'a [f32],
+    y: f32,
+}
+
+impl Chord<'_> {
+    /// The points `s` of the chord and their pixels in `out` (a row of
+    /// the chord's pixels), clamped to the chord.
+    #[inline(always)]
+    fn cut(self, s: std::ops::Range<usize>, out: &mut [[f32; 3]]) -> (Self, &mut [[f32; 3]]) {
+        let len = self.xs.len().min(self.nz.len()).min(out.len());
+        let end = s.end.min(len);
+        let start = s.start.min(end);
+        let p = Self {
+            xs: &self.xs[start..end],
+            nz: &self.nz[start..end],
+            y: self.y,
+        };
+        (p, &mut out[start..end])
+    }
+
+    /// The normal at point k.
+    #[inline(always)]
+    fn n(&self, k: usize) -> Vec3 {
+        Vec3::new(self.xs[k], self.y, self.nz[k])
+    }
+}
+
+/// Adds colour `c` times `v` to a pixel.
+#[inline(always)]
+fn add_rgb(px: &mut [f32; 3], c: [f32; 3], v: f32) {
+    px[0] += c[0] * v;
+    px[1] += c[1] * v;
+    px[2] += c[2] * v;
+}
+
+/// One light's terms for [`shade_chord`], added to `out`: its diffuse term
+/// if `with_diffuse`, its specular term over `range` (all if `None`).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn chord_light(
+    frame: &Frame,
+    light: &FrameLight,
+    with_diffuse: bool,
+    range: Option<&(usize, usize)>,
+    points: Chord<'_>,
+    out: &mut [[f32; 3]],
+) {
+    let n = out.len();
+    if with_diffuse && light.diffuse {
+        let (p, out) = points.cut(0..n, out);
+        let n = out.len();
+        let kd = light.kd;
+        match light.kind {
+            FrameLightKind::Directional { l, .. } => {
+                for k in 0..n {
+                    add_rgb(&mut out[k], kd, lambert(p.n(k), l));
+                }
+            }
+            kind @ FrameLightKind::Point { .. } => {
+                for k in 0..n {
+                    let nn = p.n(k);
+                    add_rgb(&mut out[k], kd, lambert(nn, light_dir(&kind, nn)));
+                }
+            }
+        }
+    }
+    if light.specular {
+        let (k0, k1) = range.copied().unwrap_or((0, n));
+        let (p, out) = points.cut(k0..k1, out);
+        match frame.model {
+            Model::Lambert => {}
+            Model::Phong => chord_specular(light, frame.shininess, phong, p, out),
+            Model::BlinnPhong => chord_specular(light, frame.shininess, blinn_phong, p, out),
+        }
+    }
+}
+
+/// The gated specular term of one light for [`shade_chord`]; `p` and
+/// `out` have one length (see [`Chord::cut`]).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn chord_specular(
+    light: &FrameLight,
+    shininess: f32,
+    lobe: impl Fn(Vec3, &HalfVector, f32) -> f32,
+    p: Chord<'_>,
+    out: &mut [[f32; 3]],
+) {
+    let ks = light.ks;
+    let n = out.len().min(p.xs.len()).min(p.nz.len());
+    let out = &mut out[..n];
+    match light.kind {
+        FrameLightKind::Directional { l, hv } => {
+            for k in 0..n {
+                let nn = p.n(k);
+                let v = keep_if(lobe(nn, &hv, shininess), nn.dot(l) > 0.0);
+                add_rgb(&mut out[k], ks, v);
+            }
+        }
+        kind @ FrameLightKind::Point { .. } => {
+            for k in 0..n {
+                let nn = p.n(k);
+                let l = light_dir(&kind, nn);
+                let hv = HalfVector::new_f32(l, VIEW);
+                let v = keep_if(lobe(nn, &hv, shininess), nn.dot(l) > 0.0);
+                add_rgb(&mut out[k], ks, v);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -396,6 +563,95 @@ mod tests {
                 assert_eq!(inside.len(), got.len(), "w {w} y {y}: one run");
             }
         }
+    }
+
+    /// The fused centre kernel gives the batch kernel's bits on every chord,
+    /// for one and two lights, directional and point, each model, a first
+    /// light with and without a diffuse term, over a grey background.
+    #[test]
+    fn shade_chord_has_the_bits_of_shade() {
+        use crate::render::{RenderSettings, Scene};
+        use crate::shade::{Light, Material};
+        let dir = |d: Vec3, c: Vec3| Light::directional(d, c).expect("a valid direction");
+        let point = Light::Point {
+            position: Vec3::new(-2.0, 1.0, 3.0),
+            color: Vec3::new(0.3, 0.6, 1.0),
+        };
+        let light_sets = [
+            vec![dir(Vec3::ONE, Vec3::ONE)],
+            vec![point],
+            vec![
+                dir(Vec3::new(-1.0, 0.5, 0.2), Vec3::new(1.0, 0.9, 0.8)),
+                point,
+            ],
+        ];
+        let (w, h) = (97, 61);
+        let mut frame = Frame::empty();
+        let (mut xs, mut nz, mut batch) = (Vec::new(), Vec::new(), Batch::default());
+        let mut checked = 0;
+        for lights in &light_sets {
+            for model in [Model::Lambert, Model::Phong, Model::BlinnPhong] {
+                for (kd, shininess) in [(0.6, 30.0), (0.0, 1000.0)] {
+                    let scene = Scene {
+                        material: Material {
+                            ka: 0.1,
+                            kd,
+                            ks: 0.3,
+                            shininess,
+                            ambient_color: Vec3::ONE,
+                            diffuse_color: Vec3::new(0.8, 0.5, 0.3),
+                            specular_color: Vec3::ONE,
+                        },
+                        model,
+                        lights: lights.clone(),
+                        background: Vec3::splat(0.2),
+                        ..Scene::default()
+                    };
+                    let mut settings = RenderSettings::new(w, h);
+                    settings.pixel = crate::render::PixelMode::Centre;
+                    frame.prepare(&scene, &settings);
+                    centre_xs(w, &mut xs);
+                    for j in 0..h {
+                        let y = super::super::view::y_edge(j as f64 + 0.5, h);
+                        let cols = chord(&xs, y);
+                        // Specular ranges cutting the chord, as the renderer's
+                        // cull gives them, and whole ones.
+                        let n = cols.len();
+                        let ranges: Vec<_> = (0..frame.lights.len())
+                            .map(|l| {
+                                if (j + l) % 3 == 0 {
+                                    (0, n)
+                                } else {
+                                    (n / 4, n / 2 + j % 5)
+                                }
+                            })
+                            .collect();
+                        batch.set_row(&xs[cols.clone()], y);
+                        batch.spec_ranges.clone_from(&ranges);
+                        shade(&frame, &mut batch);
+                        let mut got = vec![[f32::NAN; 3]; n];
+                        shade_chord(
+                            &frame,
+                            (&xs[cols.clone()], y as f32),
+                            &ranges,
+                            &mut nz,
+                            &mut got,
+                        );
+                        for (k, px) in got.iter().enumerate() {
+                            let want = [batch.r[k], batch.g[k], batch.b[k]];
+                            assert_eq!(
+                                px.map(f32::to_bits),
+                                want.map(f32::to_bits),
+                                "{model:?} kd {kd} lights {} row {j} point {k}",
+                                lights.len()
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 20_000, "{checked} points");
     }
 
     #[test]

@@ -4,7 +4,7 @@ use super::adaptive::{
     CROSSED, NodeQueue, OUTSIDE, STENCIL_HALO, UNCROSSED, classify_row, smooth_rule_row,
 };
 use super::frame::{Frame, FrameLight};
-use super::kernel::{Batch, centre_xs, chord, fill_rgb, shade, write_rgb};
+use super::kernel::{Batch, centre_xs, chord, fill_rgb, shade, shade_chord};
 use super::terms::{self, TermPasses, Terms};
 use super::toolbox::{Maps, Refine};
 use super::view::{x_edge, y_edge};
@@ -223,6 +223,26 @@ fn row_spec_range(
     Some((k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize))
 }
 
+/// Each light's index range, within the columns `cols` of a row of `w`
+/// centres at height y, where its specular term can exceed the cull level
+/// (relative to `cols.start`), into `ranges`.
+fn spec_ranges(
+    frame: &Frame,
+    y: f64,
+    cols: &std::ops::Range<usize>,
+    ranges: &mut Vec<(usize, usize)>,
+) {
+    let w = frame.width;
+    let x0 = x_edge(0.5, w);
+    let dx = x_edge(1.5, w) - x0;
+    ranges.clear();
+    for l in &frame.lights {
+        let (k0, k1) = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
+        let clip = |k: usize| k.clamp(cols.start, cols.end) - cols.start;
+        ranges.push((clip(k0), clip(k1)));
+    }
+}
+
 /// Shades the pixel centres `xs` (see `centre_xs`) of row `j`, or the run
 /// `cols` of them, into the scratch batch.
 fn shade_centre_row(
@@ -232,33 +252,35 @@ fn shade_centre_row(
     cols: std::ops::Range<usize>,
     j: usize,
 ) {
-    let (w, h) = (frame.width, frame.height);
-    let x0 = x_edge(0.5, w);
-    let dx = x_edge(1.5, w) - x0;
-    let y = y_edge(j as f64 + 0.5, h);
+    let y = y_edge(j as f64 + 0.5, frame.height);
     batch.set_row(&xs[cols.clone()], y);
-    for l in &frame.lights {
-        let (k0, k1) = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
-        let clip = |k: usize| k.clamp(cols.start, cols.end) - cols.start;
-        batch.spec_ranges.push((clip(k0), clip(k1)));
-    }
+    spec_ranges(frame, y, &cols, &mut batch.spec_ranges);
     shade(frame, batch);
 }
 
-/// Centre mode: only the disk's chord of each row is shaded; the rest of
-/// the row is the background.
+/// Centre mode: only the disk's chord of each row is shaded, straight into
+/// the film; the rest of the row is the background.
 fn centre_band(frame: &Frame, s: &mut Scratch, j0: usize, j1: usize, out: &mut [[f32; 3]]) -> u64 {
     let (w, h) = (frame.width, frame.height);
     centre_xs(w, &mut s.xs);
     let mut samples = 0;
     for j in j0..j1 {
         let row = &mut out[(j - j0) * w..(j - j0 + 1) * w];
-        let cols = chord(&s.xs, y_edge(j as f64 + 0.5, h));
+        let y = y_edge(j as f64 + 0.5, h);
+        let cols = chord(&s.xs, y);
         fill_rgb(&mut row[..cols.start], frame.background);
         fill_rgb(&mut row[cols.end..], frame.background);
         if !cols.is_empty() {
-            shade_centre_row(frame, &mut s.batch, &s.xs, cols.clone(), j);
-            write_rgb(&s.batch, &mut row[cols.clone()]);
+            let ranges = &mut s.batch.spec_ranges;
+            spec_ranges(frame, y, &cols, ranges);
+            let xs = &s.xs[cols.clone()];
+            shade_chord(
+                frame,
+                (xs, y as f32),
+                ranges,
+                &mut s.batch.nz,
+                &mut row[cols.clone()],
+            );
         }
         samples += cols.len() as u64;
     }
