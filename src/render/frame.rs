@@ -93,6 +93,42 @@ pub(crate) struct Lobe {
     pub sigma_min: f64,
 }
 
+impl Lobe {
+    /// The x-interval of the sphere's row at height y where the factor can
+    /// exceed `cull`, given the lobe's `cull_radius` r; `None` if empty.
+    ///
+    /// The bounds behind r (see [`lobe_bounds`]) hold in 3-D: the factor
+    /// is below `cull` wherever |N − H| > r, that is N·H < 1 − r²/2. The
+    /// points that remain form a cap about H, whose image is an ellipse
+    /// inside the circle of radius r about `peak` (18 % smaller for the
+    /// target scene's n = 100). On the row, x = a·cos φ and z = a·sin φ
+    /// with a = √(1 − y²) and φ ∈ [0, π], so
+    /// N·H = a·R·cos(φ − φ₀) + y·H_y, with (R, φ₀) the polar form of
+    /// (H_x, H_z): an interval of φ, hence of x.
+    pub fn row_reach(&self, r: f64, y: f64) -> Option<(f64, f64)> {
+        let (hx, hy) = self.peak;
+        let hz = (1.0 - hx * hx - hy * hy).max(0.0).sqrt();
+        let a = (1.0 - y * y).max(0.0).sqrt();
+        let big_r = hx.hypot(hz);
+        let rhs = (1.0 - 0.5 * r * r) - y * hy;
+        if a * big_r <= 1e-12 {
+            // N·H = y·H_y all along the row (a point, or H = ±Y).
+            return (rhs <= 0.0).then_some((-a, a));
+        }
+        let q = rhs / (a * big_r);
+        if q > 1.0 {
+            return None;
+        }
+        let half = q.max(-1.0).acos();
+        let phi0 = hz.atan2(hx);
+        let (lo, hi) = (
+            (phi0 - half).max(0.0),
+            (phi0 + half).min(std::f64::consts::PI),
+        );
+        (lo <= hi).then(|| (a * hi.cos(), a * lo.cos()))
+    }
+}
+
 /// Everything a render needs that is constant over the frame.
 #[derive(Debug, Clone)]
 pub(crate) struct Frame {
@@ -313,6 +349,50 @@ pub(crate) fn lobe_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `Lobe::row_reach` is the cap exactly: on rows through the sphere,
+    /// for peaks from head-on to grazing and radii from a hair to past the
+    /// whole hemisphere, a point of the row is inside the interval if and
+    /// only if |N − H| ≤ r (up to 1e-9 in the distance, 1e-12 in x).
+    #[test]
+    fn row_reach_is_the_cap_on_each_row() {
+        let mut tested = (0, 0);
+        for (hx, hy) in [
+            (0.0, 0.0),
+            (0.3, 0.3),
+            (-0.7, 0.2),
+            (0.0, -0.99),
+            (0.999, 0.0),
+        ] {
+            let h = DVec3::new(hx, hy, (1.0f64 - hx * hx - hy * hy).max(0.0).sqrt());
+            let lobe = Lobe {
+                peak: (hx, hy),
+                cull_radius: None,
+                sigma: 1.0,
+                sigma_min: 1.0,
+            };
+            for r in [1e-3, 0.05, 0.546, 1.0, 1.5, 2.5] {
+                for jy in -100..=100 {
+                    let y = f64::from(jy) / 100.5;
+                    let a = (1.0 - y * y).sqrt();
+                    let reach = lobe.row_reach(r, y);
+                    for kx in -400..=400 {
+                        let x = a * f64::from(kx) / 400.0;
+                        let n = DVec3::new(x, y, (1.0 - x * x - y * y).max(0.0).sqrt());
+                        let dist = (n - h).length();
+                        let inside =
+                            reach.is_some_and(|(x0, x1)| x0 - 1e-12 <= x && x <= x1 + 1e-12);
+                        if (dist - r).abs() > 1e-9 {
+                            assert_eq!(inside, dist < r, "H {h} r {r} at ({x}, {y}): {reach:?}");
+                            tested.0 += usize::from(inside);
+                            tested.1 += usize::from(!inside);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(tested.0 > 100_000 && tested.1 > 100_000, "{tested:?}");
+    }
 
     #[test]
     fn point_light_peaks_are_where_n_equals_h() {

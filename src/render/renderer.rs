@@ -203,6 +203,10 @@ pub(crate) fn for_bands<T: Send, S: Send>(
 
 /// The indices of a row of `n` samples x₀ + k·dx at height y where a light's
 /// specular term can exceed the cull level; `None` if it is not bounded.
+///
+/// The row's part of the lobe's cap ([`Lobe::row_reach`]), widened by a
+/// sample on each side for the rounding of the f32 normals, within the
+/// image-plane circle of the cull radius.
 fn row_spec_range(
     light: &FrameLight,
     y: f64,
@@ -218,9 +222,15 @@ fn row_spec_range(
         return Some((0, 0));
     }
     let half = (r * r - dy * dy).sqrt();
-    let k0 = ((px - half - x0) / dx).ceil().max(0.0);
-    let k1 = ((px + half - x0) / dx).floor() + 1.0;
-    Some((k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize))
+    let (mut xa, mut xb) = (px - half, px + half);
+    match lobe.row_reach(r, y) {
+        Some((ca, cb)) => (xa, xb) = (xa.max(ca - dx), xb.min(cb + dx)),
+        None => return Some((0, 0)),
+    }
+    let k0 = ((xa - x0) / dx).ceil().max(0.0);
+    let k1 = ((xb - x0) / dx).floor() + 1.0;
+    let (k0, k1) = (k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize);
+    Some((k0, k1.max(k0)))
 }
 
 /// Each light's index range, within the columns `cols` of a row of `w`
