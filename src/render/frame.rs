@@ -83,6 +83,9 @@ pub(crate) enum FrameLightKind {
 pub(crate) struct Lobe {
     /// The normal at the peak (N = H) as an image point (its x, y).
     pub peak: (f64, f64),
+    /// (R, φ₀): the polar form of the peak normal's (x, z), with z from
+    /// `peak`, for [`Lobe::row_reach`] (see [`Lobe::polar_xz`]).
+    pub peak_polar: (f64, f64),
     /// Beyond this image-plane distance from `peak` the specular factor is
     /// provably below `cull` (see `Frame::new`); `None`: no such bound.
     pub cull_radius: Option<f64>,
@@ -94,6 +97,13 @@ pub(crate) struct Lobe {
 }
 
 impl Lobe {
+    /// [`Lobe::peak_polar`] for a peak: a per-frame constant, so that the
+    /// per-row [`Lobe::row_reach`] costs one `acos` and two `cos`.
+    pub fn polar_xz((hx, hy): (f64, f64)) -> (f64, f64) {
+        let hz = (1.0 - hx * hx - hy * hy).max(0.0).sqrt();
+        (hx.hypot(hz), hz.atan2(hx))
+    }
+
     /// The x-interval of the sphere's row at height y where the factor can
     /// exceed `cull`, given the lobe's `cull_radius` r; `None` if empty.
     ///
@@ -106,10 +116,9 @@ impl Lobe {
     /// N·H = a·R·cos(φ − φ₀) + y·H_y, with (R, φ₀) the polar form of
     /// (H_x, H_z): an interval of φ, hence of x.
     pub fn row_reach(&self, r: f64, y: f64) -> Option<(f64, f64)> {
-        let (hx, hy) = self.peak;
-        let hz = (1.0 - hx * hx - hy * hy).max(0.0).sqrt();
+        let hy = self.peak.1;
+        let (big_r, phi0) = self.peak_polar;
         let a = (1.0 - y * y).max(0.0).sqrt();
-        let big_r = hx.hypot(hz);
         let rhs = (1.0 - 0.5 * r * r) - y * hy;
         if a * big_r <= 1e-12 {
             // N·H = y·H_y all along the row (a point, or H = ±Y).
@@ -120,7 +129,6 @@ impl Lobe {
             return None;
         }
         let half = q.max(-1.0).acos();
-        let phi0 = hz.atan2(hx);
         let (lo, hi) = (
             (phi0 - half).max(0.0),
             (phi0 + half).min(std::f64::consts::PI),
@@ -340,6 +348,7 @@ pub(crate) fn lobe_bounds(
     let sigma_min = sigma * h.z.clamp(1e-3, 1.0);
     Lobe {
         peak,
+        peak_polar: Lobe::polar_xz(peak),
         cull_radius,
         sigma,
         sigma_min,
@@ -367,6 +376,7 @@ mod tests {
             let h = DVec3::new(hx, hy, (1.0f64 - hx * hx - hy * hy).max(0.0).sqrt());
             let lobe = Lobe {
                 peak: (hx, hy),
+                peak_polar: Lobe::polar_xz((hx, hy)),
                 cull_radius: None,
                 sigma: 1.0,
                 sigma_min: 1.0,

@@ -1226,19 +1226,36 @@ pub fn supersample<P: Send>(
     out: &mut [P],
     put: impl Fn([f64; 3]) -> P + Sync,
 ) -> Result<(), String> {
+    check_grid(n, out.len(), width, height)?;
+    supersample_loaded(scene, &Maps::load(scene)?, (width, height), n, out, put)
+}
+
+/// The checks of [`supersample`] and [`supersample_edges`] on the grid
+/// size and the output.
+fn check_grid(n: usize, len: usize, width: usize, height: usize) -> Result<(), String> {
     if !(1..=MAX_GRID).contains(&n) {
         return Err(format!(
             "grid must be 1 to {MAX_GRID} samples a side, got {n}"
         ));
     }
-    if out.len() < width * height {
+    if len < width * height {
         return Err(format!(
-            "output holds {} pixels, {width}×{height} needed",
-            out.len()
+            "output holds {len} pixels, {width}×{height} needed"
         ));
     }
-    let maps = Maps::load(scene)?;
-    let tb = Toolbox::new(scene, &maps);
+    Ok(())
+}
+
+/// [`supersample`] with the scene's maps loaded and the sizes checked.
+fn supersample_loaded<P: Send>(
+    scene: &Scene,
+    maps: &Maps,
+    (width, height): (usize, usize),
+    n: usize,
+    out: &mut [P],
+    put: impl Fn([f64; 3]) -> P + Sync,
+) -> Result<(), String> {
+    let tb = Toolbox::new(scene, maps);
     let inv = 1.0 / (n * n) as f64;
     if maps.mesh.is_some() {
         let view = MeshView::new(&tb)?;
@@ -1283,9 +1300,10 @@ pub fn supersample_edges<P: Send>(
     out: &mut [P],
     put: impl Fn([f64; 3]) -> P + Sync,
 ) -> Result<(), String> {
+    check_grid(n, out.len(), width, height)?;
     let maps = Maps::load(scene)?;
-    if maps.mesh.is_some() || !(1..=MAX_GRID).contains(&n) || out.len() < width * height {
-        return supersample(scene, width, height, n, out, put);
+    if maps.mesh.is_some() {
+        return supersample_loaded(scene, &maps, (width, height), n, out, put);
     }
     let tb = Toolbox::new(scene, &maps);
     let f = *tb.frame();
