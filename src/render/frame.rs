@@ -3,7 +3,7 @@
 
 use super::adaptive::NARROW_LOBE_PIXELS;
 use super::{RenderSettings, Scene};
-use crate::shade::{HalfVector, Light, Model};
+use crate::shade::{HalfVector, Light, Model, near_suffices};
 use glam::{DVec3, Vec3};
 
 /// A light prepared for one frame.
@@ -26,6 +26,9 @@ pub(crate) struct FrameLight {
     pub narrow: bool,
     /// Where the highlight sits and how far it reaches, if that is known.
     pub lobe: Option<Lobe>,
+    /// Whether the lobe may be taken by [`crate::shade::pow_1m_near()`]: the
+    /// factor it drops is below this light's cull level.
+    pub near: bool,
     /// For small exponents, where the lobe's cosine changes sign: a kink the
     /// integration rules must not straddle.
     pub kink: Option<Kink>,
@@ -212,6 +215,7 @@ impl Frame {
             } else {
                 None
             };
+            let near = specular && near_suffices(f64::from(m.shininess), cull);
             let small_n = specular && m.shininess > 0.0 && m.shininess < KINK_BELOW;
             let kink = match (&kind, scene.model) {
                 _ if !small_n => None,
@@ -224,6 +228,7 @@ impl Frame {
             let narrow = lobe.is_some_and(|l| l.sigma_min < NARROW_LOBE_PIXELS * pixel);
             self.lights.push(FrameLight {
                 narrow,
+                near,
                 kink,
                 kind,
                 kd,
@@ -402,6 +407,46 @@ mod tests {
             }
         }
         assert!(tested.0 > 100_000 && tested.1 > 100_000, "{tested:?}");
+    }
+
+    /// A light takes the lobe by `pow_1m_near` exactly when the factor that
+    /// drops, (1 − NEAR_D)^n at most, is below its cull level: the target
+    /// scene's n = 100 does, n = 10 does not, a looser tolerance (a looser
+    /// cull) lowers the exponent from which it does, and Lambert has none.
+    #[test]
+    fn near_lobes_are_used_where_what_they_drop_is_culled() {
+        let light_of = |model: Model, n: f32, tolerance: f32| {
+            let mut scene = Scene {
+                model,
+                lights: vec![Light::directional(Vec3::ONE, Vec3::ONE).expect("valid")],
+                ..Scene::default()
+            };
+            scene.material.ks = 0.3;
+            scene.material.shininess = n;
+            let mut settings = RenderSettings::new(64, 64);
+            settings.tolerance = tolerance;
+            let mut frame = Frame::empty();
+            frame.prepare(&scene, &settings);
+            frame.lights[0].clone()
+        };
+        let light = |n, tolerance| light_of(Model::BlinnPhong, n, tolerance);
+        let cull = |tolerance: f64| tolerance * 0.01 / 0.3;
+        for (n, tolerance) in [(100.0, 1e-5), (10.0, 1e-5), (40.0, 1e-5), (40.0, 1e-2)] {
+            let dropped = (1.0 - f64::from(crate::shade::NEAR_D)).powf(f64::from(n));
+            let expect = dropped <= cull(f64::from(tolerance));
+            assert_eq!(
+                light(n, tolerance).near,
+                expect,
+                "n {n} tolerance {tolerance}"
+            );
+        }
+        assert!(light(100.0, 1e-5).near && !light(10.0, 1e-5).near);
+        assert!(!light(40.0, 1e-5).near && light(40.0, 1e-2).near);
+        assert!(light_of(Model::Phong, 100.0, 1e-5).near);
+        assert!(
+            !light_of(Model::Lambert, 100.0, 1e-5).near,
+            "no lobe at all"
+        );
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! `crate::shade`, inlined, so every path of the renderer shades alike.
 
 use super::frame::{Frame, FrameLight, FrameLightKind, VIEW};
-use crate::shade::{HalfVector, Model, blinn_phong, lambert, phong};
+use crate::shade::{HalfVector, Model, blinn_phong_by, lambert, phong_by, pow_1m_near};
 use glam::Vec3;
 
 /// A batch of surface points and the radiance computed for them.
@@ -214,12 +214,10 @@ pub(crate) fn shade(frame: &Frame, batch: &mut Batch) {
                 continue;
             }
             let (points, mut out) = (points.range(s.clone()), out.range(s));
-            match frame.model {
-                Model::Lambert => {}
-                Model::Phong => specular(light, frame.shininess, phong, points, &mut out),
-                Model::BlinnPhong => {
-                    specular(light, frame.shininess, blinn_phong, points, &mut out)
-                }
+            if frame.model != Model::Lambert {
+                by_lobe!(frame.model, light.near, |lobe| {
+                    specular(light, frame.shininess, lobe, points, &mut out);
+                });
             }
         }
     }
@@ -322,6 +320,45 @@ fn diffuse(light: &FrameLight, points: Points<'_>, out: &mut Rgb<'_>) {
             }
         }
     }
+}
+
+/// Runs `$body` with `$lobe` bound to the model's lobe function (Phong, or
+/// Blinn-Phong for any other model), taken by [`pow_1m_near`] if `$near`:
+/// one monomorphised copy of the body per lobe, so the choice is made once
+/// per loop, not per pixel.
+macro_rules! by_lobe {
+    ($model:expr, $near:expr, |$lobe:ident| $body:expr) => {
+        match ($model, $near) {
+            (Model::Phong, false) => {
+                let $lobe = $crate::shade::phong;
+                $body
+            }
+            (Model::Phong, true) => {
+                let $lobe = $crate::render::kernel::phong_near;
+                $body
+            }
+            (_, false) => {
+                let $lobe = $crate::shade::blinn_phong;
+                $body
+            }
+            (_, true) => {
+                let $lobe = $crate::render::kernel::blinn_phong_near;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use by_lobe;
+
+/// The lobes with [`pow_1m_near`], for lights whose `near` holds.
+#[inline(always)]
+pub(crate) fn phong_near(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {
+    phong_by(n, hv, shininess, pow_1m_near)
+}
+
+#[inline(always)]
+pub(crate) fn blinn_phong_near(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {
+    blinn_phong_by(n, hv, shininess, pow_1m_near)
 }
 
 /// The gated specular term (zero where N·L ≤ 0, as in the shader).
@@ -493,10 +530,10 @@ fn chord_light(
     if light.specular {
         let (k0, k1) = range.copied().unwrap_or((0, n));
         let (p, out) = points.cut(k0..k1, out);
-        match frame.model {
-            Model::Lambert => {}
-            Model::Phong => chord_specular(light, frame.shininess, phong, p, out),
-            Model::BlinnPhong => chord_specular(light, frame.shininess, blinn_phong, p, out),
+        if frame.model != Model::Lambert {
+            by_lobe!(frame.model, light.near, |lobe| {
+                chord_specular(light, frame.shininess, lobe, p, out);
+            });
         }
     }
 }

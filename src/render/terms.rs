@@ -48,11 +48,11 @@ use super::adaptive::{
 use super::clip::clipped_diffuse_within;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
-use super::kernel::{centre_row_x, fill_rgb, keep_if};
+use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
 use super::view::{x_edge, y_edge};
-use crate::shade::{HalfVector, Model, blinn_phong, phong};
+use crate::shade::{HalfVector, Model, near_suffices};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -1285,35 +1285,40 @@ struct SpecPass<'a> {
 
 /// The gated specular factor at normal n: (N·L > 0)·lobe(N).
 #[inline(always)]
-fn spec_factor(model: Model, l: Vec3, hv: &HalfVector, shininess: f32, n: Vec3) -> f32 {
-    let s = match model {
-        Model::Phong => phong(n, hv, shininess),
-        _ => blinn_phong(n, hv, shininess),
-    };
+fn spec_factor(
+    lobe: impl Fn(Vec3, &HalfVector, f32) -> f32,
+    l: Vec3,
+    hv: &HalfVector,
+    shininess: f32,
+    n: Vec3,
+) -> f32 {
+    let s = lobe(n, hv, shininess);
     if n.dot(l) > 0.0 { s } else { 0.0 }
 }
 
 /// The factor at the pixel centres `xs` of a row at height y, 0 outside
-/// the disk.
+/// the disk; `near`: take the lobe by `pow_1m_near` (see `SpecPass::near`).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
 fn spec_row(
-    model: Model,
+    (model, near): (Model, bool),
     l: Vec3,
     hv: &HalfVector,
     shininess: f32,
     (xs, y): (&[f32], f32),
     out: &mut [f32],
 ) {
-    for (v, &x) in out.iter_mut().zip(xs) {
-        let r2 = x * x + y * y;
-        let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
-        let s = spec_factor(model, l, hv, shininess, n);
-        *v = if r2 <= 1.0 { s } else { 0.0 };
-    }
+    by_lobe!(model, near, |lobe| {
+        for (v, &x) in out.iter_mut().zip(xs) {
+            let r2 = x * x + y * y;
+            let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
+            let s = spec_factor(lobe, l, hv, shininess, n);
+            *v = if r2 <= 1.0 { s } else { 0.0 };
+        }
+    });
 }
 
 /// One row of the specular pass over pixel columns of the cull range:
@@ -1378,6 +1383,14 @@ impl SpecPass<'_> {
             let (w, h) = (self.frame.width, self.frame.height);
             for_bands(out, w, h, scratch, band);
         }
+    }
+
+    /// Whether the lobe may be taken by `pow_1m_near`: the factor it drops
+    /// is below the pass's cull level, a hundredth of its bound (the
+    /// frame's own `near` is for the frame's level, which may be looser).
+    fn near(&self) -> bool {
+        self.frame.lights[0].specular
+            && near_suffices(f64::from(self.shininess), f64::from(self.tol) * 0.01)
     }
 
     /// Where the factor can exceed a hundredth of the bound: the peak
@@ -1449,6 +1462,7 @@ impl SpecPass<'_> {
             return None;
         };
         let (model, n) = (self.model, self.shininess);
+        let near = self.near();
         let (pw, ph) = pixel_size(w, h);
         let (hx, hy) = (0.5 * pw, 0.5 * ph);
         let reach = self.reach()?;
@@ -1484,7 +1498,7 @@ impl SpecPass<'_> {
                     let row = &mut grid[rr * gw..(rr + 1) * gw];
                     if jj >= 0 && (jj as usize) < h {
                         let y = y_edge(jj as f64 + 0.5, h) as f32;
-                        spec_row(model, l, &hv, n, (xs, y), row);
+                        spec_row((model, near), l, &hv, n, (xs, y), row);
                     } else {
                         row.fill(0.0);
                     }
@@ -1552,9 +1566,11 @@ impl SpecPass<'_> {
                     });
                 }
                 samples += integrate_hard(frame, s, &hard, |x, y, z, f| {
-                    for k in 0..f.len() {
-                        f[k] = spec_factor(model, l, &hv, n, Vec3::new(x[k], y[k], z[k]));
-                    }
+                    by_lobe!(model, near, |lobe| {
+                        for k in 0..f.len() {
+                            f[k] = spec_factor(lobe, l, &hv, n, Vec3::new(x[k], y[k], z[k]));
+                        }
+                    });
                 });
                 for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
                     out[j * w + i - base] = *a as f32;

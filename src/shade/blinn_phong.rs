@@ -22,9 +22,22 @@ use glam::Vec3;
 #[inline(always)]
 #[must_use]
 pub fn blinn_phong(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {
+    blinn_phong_by(n, hv, shininess, pow_1m)
+}
+
+/// [`blinn_phong()`] with the power (1 − d)^n taken by `pow` (`pow_1m`, or
+/// [`crate::shade::pow_1m_near()`] where the renderer has shown it suffices).
+#[inline(always)]
+#[must_use]
+pub fn blinn_phong_by(
+    n: Vec3,
+    hv: &HalfVector,
+    shininess: f32,
+    pow: impl Fn(f32, f32) -> f32,
+) -> f32 {
     let e = n - hv.h;
     let d = 0.5 * e.length_squared();
-    let v = pow_1m(d, shininess);
+    let v = pow(d, shininess);
     if hv.defined { v } else { 0.0 }
 }
 

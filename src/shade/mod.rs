@@ -18,13 +18,13 @@ mod phong;
 mod radiance;
 pub mod seasons;
 
-pub use blinn_phong::blinn_phong;
-pub use fastmath::{exp_neg, ln_1m, pow_1m};
+pub use blinn_phong::{blinn_phong, blinn_phong_by};
+pub use fastmath::{NEAR_D, exp_neg, ln_1m, near_suffices, pow_1m, pow_1m_near};
 pub use half_vector::HalfVector;
 pub use lambert::lambert;
 pub use light::{Light, LightSample, az_el_to_dir, dir_to_az_el};
 pub use limits::{MAX_COEFFICIENT, MAX_COLOR, MAX_POSITION, MIN_LIGHT_DISTANCE};
 pub use material::{MAX_SHININESS, Material};
 pub use model::Model;
-pub use phong::phong;
+pub use phong::{phong, phong_by};
 pub use radiance::{ShadingPoint, light_factors, radiance};

@@ -26,11 +26,19 @@ use glam::Vec3;
 #[inline(always)]
 #[must_use]
 pub fn phong(n: Vec3, hv: &HalfVector, shininess: f32) -> f32 {
+    phong_by(n, hv, shininess, pow_1m)
+}
+
+/// [`phong()`] with the power (1 − d)^n taken by `pow` (`pow_1m`, or
+/// [`crate::shade::pow_1m_near()`] where the renderer has shown it suffices).
+#[inline(always)]
+#[must_use]
+pub fn phong_by(n: Vec3, hv: &HalfVector, shininess: f32, pow: impl Fn(f32, f32) -> f32) -> f32 {
     let e = n - hv.h;
     let d = 0.5 * e.length_squared();
     let ew = e.dot(hv.w);
     let one_minus_rv = 2.0 * hv.c2 * d * (2.0 - d) + 0.5 * ew * ew;
-    let v = pow_1m(one_minus_rv, shininess);
+    let v = pow(one_minus_rv, shininess);
     if hv.defined { v } else { 0.0 }
 }
 
