@@ -140,6 +140,34 @@ impl Lobe {
     }
 }
 
+impl Lobe {
+    /// The index range of the centres x = x0 + k·dx, k ∈ [0, n), of the
+    /// row at height y where the factor can exceed the cull level; `None`
+    /// if it is not bounded (no cull radius).
+    ///
+    /// The row's part of the cap ([`Lobe::row_reach`]), widened by a
+    /// sample on each side for the rounding of the f32 normals, within the
+    /// image-plane circle of the cull radius.
+    pub fn row_centres(&self, y: f64, (x0, dx, n): (f64, f64, usize)) -> Option<(usize, usize)> {
+        let r = self.cull_radius?;
+        let (px, py) = self.peak;
+        let dy = (y - py).abs();
+        if dy > r {
+            return Some((0, 0));
+        }
+        let half = (r * r - dy * dy).sqrt();
+        let (mut xa, mut xb) = (px - half, px + half);
+        match self.row_reach(r, y) {
+            Some((ca, cb)) => (xa, xb) = (xa.max(ca - dx), xb.min(cb + dx)),
+            None => return Some((0, 0)),
+        }
+        let k0 = ((xa - x0) / dx).ceil().max(0.0);
+        let k1 = ((xb - x0) / dx).floor() + 1.0;
+        let (k0, k1) = (k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize);
+        Some((k0, k1.max(k0)))
+    }
+}
+
 /// Everything a render needs that is constant over the frame.
 #[derive(Debug, Clone)]
 pub(crate) struct Frame {

@@ -3,7 +3,7 @@
 use super::adaptive::{
     CROSSED, NodeQueue, OUTSIDE, STENCIL_HALO, UNCROSSED, classify_row, smooth_rule_row,
 };
-use super::frame::{Frame, FrameLight};
+use super::frame::Frame;
 use super::kernel::{Batch, centre_xs, chord, fill_rgb, shade, shade_chord};
 use super::terms::{self, TermPasses, Terms};
 use super::toolbox::{Maps, Refine};
@@ -201,41 +201,12 @@ pub(crate) fn for_bands<T: Send, S: Send>(
         });
 }
 
-/// The indices of a row of `n` samples x₀ + k·dx at height y where a light's
-/// specular term can exceed the cull level; `None` if it is not bounded.
-///
-/// The row's part of the lobe's cap ([`Lobe::row_reach`]), widened by a
-/// sample on each side for the rounding of the f32 normals, within the
-/// image-plane circle of the cull radius.
-fn row_spec_range(
-    light: &FrameLight,
-    y: f64,
-    x0: f64,
-    dx: f64,
-    n: usize,
-) -> Option<(usize, usize)> {
-    let lobe = light.lobe?;
-    let r = lobe.cull_radius?;
-    let (px, py) = lobe.peak;
-    let dy = (y - py).abs();
-    if dy > r {
-        return Some((0, 0));
-    }
-    let half = (r * r - dy * dy).sqrt();
-    let (mut xa, mut xb) = (px - half, px + half);
-    match lobe.row_reach(r, y) {
-        Some((ca, cb)) => (xa, xb) = (xa.max(ca - dx), xb.min(cb + dx)),
-        None => return Some((0, 0)),
-    }
-    let k0 = ((xa - x0) / dx).ceil().max(0.0);
-    let k1 = ((xb - x0) / dx).floor() + 1.0;
-    let (k0, k1) = (k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize);
-    Some((k0, k1.max(k0)))
-}
-
 /// Each light's index range, within the columns `cols` of a row of `w`
 /// centres at height y, where its specular term can exceed the cull level
-/// (relative to `cols.start`), into `ranges`.
+/// (relative to `cols.start`), into `ranges`: see [`Lobe::row_centres`];
+/// the whole row for a light whose lobe is not bounded.
+///
+/// [`Lobe::row_centres`]: super::frame::Lobe::row_centres
 fn spec_ranges(
     frame: &Frame,
     y: f64,
@@ -247,7 +218,10 @@ fn spec_ranges(
     let dx = x_edge(1.5, w) - x0;
     ranges.clear();
     for l in &frame.lights {
-        let (k0, k1) = row_spec_range(l, y, x0, dx, w).unwrap_or((0, w));
+        let (k0, k1) = l
+            .lobe
+            .and_then(|lobe| lobe.row_centres(y, (x0, dx, w)))
+            .unwrap_or((0, w));
         let clip = |k: usize| k.clamp(cols.start, cols.end) - cols.start;
         ranges.push((clip(k0), clip(k1)));
     }

@@ -47,7 +47,7 @@ use super::adaptive::{
 };
 use super::clip::clipped_diffuse_within;
 use super::film::Film;
-use super::frame::{Frame, FrameLight, FrameLightKind, lobe_bounds};
+use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, lobe_bounds};
 use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
@@ -1393,17 +1393,17 @@ impl SpecPass<'_> {
             && near_suffices(f64::from(self.shininess), f64::from(self.tol) * 0.01)
     }
 
-    /// Where the factor can exceed a hundredth of the bound: the peak
-    /// normal's image point and the cull radius (None: no lobe), for a
-    /// directional light.
-    fn reach(&self) -> Option<Option<((f64, f64), f64)>> {
+    /// Where the factor can exceed a hundredth of the bound, for a
+    /// directional light: the lobe located at that cull level (its peak
+    /// and cull radius, `f64::INFINITY` if unbounded; None: no lobe).
+    fn reach(&self) -> Option<Option<Lobe>> {
         let light = &self.frame.lights[0];
         let FrameLightKind::Directional { hv, .. } = light.kind else {
             return None;
         };
         let cull = f64::from(self.tol) * 0.01;
         Some(hv.defined.then(|| {
-            let lobe = lobe_bounds(
+            let mut lobe = lobe_bounds(
                 self.model,
                 f64::from(self.shininess),
                 f64::from(hv.c2),
@@ -1411,7 +1411,8 @@ impl SpecPass<'_> {
                 hv.h.as_dvec3(),
                 &light.kind,
             );
-            (lobe.peak, lobe.cull_radius.unwrap_or(f64::INFINITY))
+            lobe.cull_radius = lobe.cull_radius.or(Some(f64::INFINITY));
+            lobe
         }))
     }
 
@@ -1423,7 +1424,12 @@ impl SpecPass<'_> {
         let (w, h) = (self.frame.width, self.frame.height);
         let pw = pixel_size(w, h).0;
         let band_cols = |j0: usize, j1: usize| {
-            let Some(((px, py), r)) = reach else {
+            let Some(Lobe {
+                peak: (px, py),
+                cull_radius: Some(r),
+                ..
+            }) = reach
+            else {
                 return (0, 0);
             };
             let (yb, yt) = (y_edge(j1 as f64, h), y_edge(j0 as f64, h));
@@ -1470,7 +1476,8 @@ impl SpecPass<'_> {
         let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
         Some(
             move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
-                let Some(((px, py), r)) = reach else { return };
+                let Some(lobe) = reach else { return };
+                let ((px, py), r) = (lobe.peak, lobe.cull_radius.unwrap_or(f64::INFINITY));
                 let pz = f64::from(hv.h.z);
                 let (c0, c1) = s_cols[j0 / BAND];
                 if c0 >= c1 {
@@ -1492,18 +1499,28 @@ impl SpecPass<'_> {
                     ..
                 } = &mut *s;
                 grid.resize(rows * gw, 0.0);
-                centre_row_x(x_edge(g0 as f64 + 0.5, w), pw, gw, xs);
+                let x0 = x_edge(g0 as f64 + 0.5, w);
+                centre_row_x(x0, pw, gw, xs);
+                let mut samples = 0;
                 for rr in 0..rows {
                     let jj = (j0 + rr) as isize - HALO as isize;
                     let row = &mut grid[rr * gw..(rr + 1) * gw];
-                    if jj >= 0 && (jj as usize) < h {
-                        let y = y_edge(jj as f64 + 0.5, h) as f32;
-                        spec_row((model, near), l, &hv, n, (xs, y), row);
+                    // Only the row's part of the cap is evaluated: outside
+                    // it the factor is below the cull level, and 0 stands
+                    // in for it in the stencils.
+                    let (a, b) = if jj >= 0 && (jj as usize) < h {
+                        let y = y_edge(jj as f64 + 0.5, h);
+                        let (a, b) = lobe.row_centres(y, (x0, pw, gw)).unwrap_or((0, gw));
+                        let (xs, y) = (&xs[a..b], y as f32);
+                        spec_row((model, near), l, &hv, n, (xs, y), &mut row[a..b]);
+                        (a, b)
                     } else {
-                        row.fill(0.0);
-                    }
+                        (0, 0)
+                    };
+                    row[..a].fill(0.0);
+                    row[b..].fill(0.0);
+                    samples += (b - a) as u64;
                 }
-                let mut samples = (rows * gw) as u64;
                 let base = j0 * w;
                 if cols.xc.len() != w {
                     cols.fill(w);
