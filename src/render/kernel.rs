@@ -401,7 +401,7 @@ fn specular(
 /// disk (the mask is 1 there, and x·1 = x), so the pixels have the bits
 /// that [`shade`] gives; but in one pass per term over interleaved pixels,
 /// where the batch path makes eight over channel-major columns and then
-/// interleaves. `nz` is scratch.
+/// interleaves. `nz` and `sv` are scratch.
 ///
 /// The loops here index every slice by k: as plain counted loops over
 /// slices cut to one length LLVM vectorises them (a zip of the slices
@@ -416,7 +416,7 @@ pub(crate) fn shade_chord(
     frame: &Frame,
     (xs, y): (&[f32], f32),
     spec: &[(usize, usize)],
-    nz: &mut Vec<f32>,
+    (nz, sv): (&mut Vec<f32>, &mut Vec<f32>),
     out: &mut [[f32; 3]],
 ) {
     let n = xs.len().min(out.len());
@@ -438,16 +438,42 @@ pub(crate) fn shade_chord(
         Some(
             light @ FrameLight {
                 diffuse: true,
-                kind: FrameLightKind::Directional { l, .. },
+                kind: FrameLightKind::Directional { l, hv },
                 ..
             },
         ) => {
-            let (kd, l) = (light.kd, *l);
-            for k in 0..n {
-                let v = lambert(points.n(k), l);
-                out[k] = std::array::from_fn(|c| base[c] + kd[c] * v);
+            let (hv, kd, ks, l) = (*hv, light.kd, light.ks, *l);
+            // Its specular factor first, into `sv` over the light's range,
+            // so that those pixels are written once, each sum in the order
+            // `shade` forms it: (base + kd·D) + ks·S.
+            let (k0, k1) = match (light.specular, frame.model) {
+                (false, _) | (_, Model::Lambert) => (0, 0),
+                _ => spec.first().copied().unwrap_or((0, n)),
+            };
+            let k1 = k1.min(n);
+            let k0 = k0.min(k1);
+            sv.resize(k1 - k0, 0.0);
+            let sv = &mut sv[..k1 - k0];
+            if k0 < k1 {
+                let p = points.points(k0..k1);
+                by_lobe!(frame.model, light.near, |lobe| {
+                    chord_factor(lobe, frame.shininess, (l, hv), p, sv);
+                });
             }
-            chord_light(frame, light, false, spec.first(), points, out);
+            let lit = |k: usize| -> [f32; 3] {
+                let v = lambert(points.n(k), l);
+                std::array::from_fn(|c| base[c] + kd[c] * v)
+            };
+            for k in 0..k0 {
+                out[k] = lit(k);
+            }
+            for k in k0..k1 {
+                let (d, v) = (lit(k), sv[k - k0]);
+                out[k] = std::array::from_fn(|c| d[c] + ks[c] * v);
+            }
+            for k in k1..n {
+                out[k] = lit(k);
+            }
             from = 1;
         }
         _ => fill_rgb(out, base),
@@ -485,6 +511,19 @@ impl Chord<'_> {
     #[inline(always)]
     fn n(&self, k: usize) -> Vec3 {
         Vec3::new(self.xs[k], self.y, self.nz[k])
+    }
+
+    /// The points `s` of the chord, clamped to it.
+    #[inline(always)]
+    fn points(self, s: std::ops::Range<usize>) -> Self {
+        let len = self.xs.len().min(self.nz.len());
+        let end = s.end.min(len);
+        let start = s.start.min(end);
+        Self {
+            xs: &self.xs[start..end],
+            nz: &self.nz[start..end],
+            y: self.y,
+        }
     }
 }
 
@@ -535,6 +574,25 @@ fn chord_light(
                 chord_specular(light, frame.shininess, lobe, p, out);
             });
         }
+    }
+}
+
+/// The gated specular factor of a directional light at the points `p`,
+/// into `out` (one value per point).
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn chord_factor(
+    lobe: impl Fn(Vec3, &HalfVector, f32) -> f32,
+    shininess: f32,
+    (l, hv): (Vec3, HalfVector),
+    p: Chord<'_>,
+    out: &mut [f32],
+) {
+    let n = out.len().min(p.xs.len()).min(p.nz.len());
+    let out = &mut out[..n];
+    for k in 0..n {
+        let nn = p.n(k);
+        out[k] = keep_if(lobe(nn, &hv, shininess), nn.dot(l) > 0.0);
     }
 }
 
@@ -624,7 +682,8 @@ mod tests {
         ];
         let (w, h) = (97, 61);
         let mut frame = Frame::empty();
-        let (mut xs, mut nz, mut batch) = (Vec::new(), Vec::new(), Batch::default());
+        let (mut xs, mut nz, mut sv, mut batch) =
+            (Vec::new(), Vec::new(), Vec::new(), Batch::default());
         let mut checked = 0;
         for lights in &light_sets {
             for model in [Model::Lambert, Model::Phong, Model::BlinnPhong] {
@@ -671,7 +730,7 @@ mod tests {
                             &frame,
                             (&xs[cols.clone()], y as f32),
                             &ranges,
-                            &mut nz,
+                            (&mut nz, &mut sv),
                             &mut got,
                         );
                         for (k, px) in got.iter().enumerate() {

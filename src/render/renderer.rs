@@ -262,7 +262,7 @@ fn centre_band(frame: &Frame, s: &mut Scratch, j0: usize, j1: usize, out: &mut [
                 frame,
                 (xs, y as f32),
                 ranges,
-                &mut s.batch.nz,
+                (&mut s.batch.nz, &mut s.batch.r),
                 &mut row[cols.clone()],
             );
         }
