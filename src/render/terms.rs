@@ -140,6 +140,9 @@ struct Geometry {
     /// every term are 0 outside them, where the buffers are neither written
     /// nor read (their values there are whatever was left).
     rows: Vec<(usize, usize)>,
+    /// Per row, the columns whose squares lie inside the disk
+    /// ([`Columns::interior`]): c = 1 exactly there.
+    inner: Vec<(usize, usize)>,
 }
 
 impl Geometry {
@@ -729,6 +732,7 @@ fn geometry_pass(
     }
     g.deep.resize(n, 0);
     g.rows.resize(h, (0, 0));
+    g.inner.resize(h, (0, 0));
     // The z grid reaches the stencil's halo beyond the quarter's columns.
     let gw = (wq + HALO).min(w);
     let mut bands: Vec<_> = g
@@ -739,12 +743,13 @@ fn geometry_pass(
         .zip(g.mz.chunks_mut(BAND * w))
         .zip(g.deep.chunks_mut(BAND * w))
         .zip(g.rows[..hq].chunks_mut(BAND))
-        .map(|(((((c, x), y), z), d), r)| (c, x, y, z, d, r))
+        .zip(g.inner[..hq].chunks_mut(BAND))
+        .map(|((((((c, x), y), z), d), r), e)| (c, x, y, z, d, r, e))
         .collect();
     bands
         .par_iter_mut()
         .enumerate()
-        .for_each(|(band, (cov, mx, my, mz, deep, covered))| {
+        .for_each(|(band, (cov, mx, my, mz, deep, covered, inner))| {
             let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
             let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
             let Scratch {
@@ -792,6 +797,7 @@ fn geometry_pass(
                     ((i0, i0), (i0, i0))
                 };
                 covered[j - j0] = run;
+                inner[j - j0] = cols.interior(fy2, run);
                 let rr = j - j0 + HALO;
                 stencil_row(grid, gw, rr, val, err);
                 let span = (j - j0) * w..(j - j0 + 1) * w;
@@ -893,6 +899,7 @@ fn geometry_pass(
     // The bottom half is the top's mirror image, read from there.
     for j in hq..h {
         g.rows[j] = g.rows[h - 1 - j];
+        g.inner[j] = g.inner[h - 1 - j];
     }
 }
 
@@ -1645,7 +1652,8 @@ fn recombine_band_one(
         let (c0, c1) = s_cols.get(band).copied().unwrap_or((0, w));
         let spec = (c0.clamp(i0, i1), c1.clamp(i0, i1));
         let at = ((j - origin) * w, geo.stored_row(j, w).0, i0);
-        recombine_one(frame, fl, geo, (d, s), spec, at, &mut row[i0..i1]);
+        let inner = geo.inner[j];
+        recombine_one(frame, fl, geo, (d, s), (spec, inner), at, &mut row[i0..i1]);
     }
 }
 
@@ -1658,7 +1666,7 @@ fn recombine_one(
     fl: &FrameLight,
     geo: &Geometry,
     (d_buf, s_buf): (&[f32], &[f32]),
-    (s0, s1): (usize, usize),
+    ((s0, s1), (e0, e1)): ((usize, usize), (usize, usize)),
     (row_start, geo_start, i0): (usize, usize, usize),
     out: &mut [[f32; 3]],
 ) {
@@ -1669,30 +1677,38 @@ fn recombine_one(
     } else {
         &[]
     };
-    // The columns where S̄ is added, relative to i0 (empty if none).
-    let (k0, k1) = if fl.specular && s0 < s1 {
-        (s0 - i0, s1 - i0)
-    } else {
-        (0, 0)
+    // The columns where S̄ is added, and the interior ones (c = 1, not
+    // read), relative to i0 (empty if none).
+    let rel = |(a, b): (usize, usize)| {
+        let (a, b) = (a.clamp(i0, i0 + n) - i0, b.clamp(i0, i0 + n) - i0);
+        (a, b.max(a))
     };
-    let s = if k0 < k1 {
-        &s_buf[row_start + i0 + k0..row_start + i0 + k1]
-    } else {
-        &[]
-    };
+    let (k0, k1) = if fl.specular { rel((s0, s1)) } else { (0, 0) };
+    let (c0, c1) = rel((e0, e1));
     let base = (frame.background, frame.ambient);
     let (kd, ks) = (fl.kd, fl.ks);
-    let cd = |r: std::ops::Range<usize>| (&cov[r.clone()], if d.is_empty() { d } else { &d[r] });
-    let (c, dd) = cd(0..k0);
-    recombine_run(base, (kd, ks), (c, dd, &[]), &mut out[..k0]);
-    let (c, dd) = cd(k0..k1);
-    recombine_run(base, (kd, ks), (c, dd, s), &mut out[k0..k1]);
-    let (c, dd) = cd(k1..n);
-    recombine_run(base, (kd, ks), (c, dd, &[]), &mut out[k1..]);
+    let mut cuts = [0, k0, k1, c0, c1, n];
+    cuts.sort_unstable();
+    for seg in cuts.windows(2) {
+        let (a, b) = (seg[0], seg[1]);
+        if a >= b {
+            continue;
+        }
+        let c: &[f32] = if c0 <= a && b <= c1 { &[] } else { &cov[a..b] };
+        let dd = if d.is_empty() { d } else { &d[a..b] };
+        let ss = if k0 <= a && b <= k1 {
+            &s_buf[row_start + i0 + a..row_start + i0 + b]
+        } else {
+            &[]
+        };
+        recombine_run(base, (kd, ks), (c, dd, ss), &mut out[a..b]);
+    }
 }
 
 /// One light's pixels: bg + c·(A − bg), plus kd ⊙ D̄ if `d` is not empty,
-/// plus ks ⊙ S̄ if `s` is not empty (each as long as `out` otherwise).
+/// plus ks ⊙ S̄ if `s` is not empty (each as long as `out` otherwise);
+/// `cov` empty: c = 1 (the interior: bg + (A − bg), the same bits as
+/// reading a 1, without reading it).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1704,35 +1720,53 @@ fn recombine_run(
     (cov, d, s): (&[f32], &[f32], &[f32]),
     out: &mut [[f32; 3]],
 ) {
-    let n = out.len().min(cov.len());
-    let (out, cov) = (&mut out[..n], &cov[..n]);
     let ab = [a[0] - bg[0], a[1] - bg[1], a[2] - bg[2]];
     let base = |c: f32| [bg[0] + c * ab[0], bg[1] + c * ab[1], bg[2] + c * ab[2]];
+    if cov.is_empty() {
+        let one = base(1.0);
+        recombine_loops(|_| one, (kd, ks), (d, s), out);
+    } else {
+        let n = out.len().min(cov.len());
+        let (out, cov) = (&mut out[..n], &cov[..n]);
+        recombine_loops(|k| base(cov[k]), (kd, ks), (d, s), out);
+    }
+}
+
+/// [`recombine_run`]'s loops, with the pixel's base colour from `base`.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn recombine_loops(
+    base: impl Fn(usize) -> [f32; 3],
+    (kd, ks): ([f32; 3], [f32; 3]),
+    (d, s): (&[f32], &[f32]),
+    out: &mut [[f32; 3]],
+) {
+    let n = out.len();
     match (d.len() >= n, s.len() >= n) {
         (true, true) => {
             let (d, s) = (&d[..n], &s[..n]);
             for k in 0..n {
-                let b = base(cov[k]);
+                let b = base(k);
                 out[k] = std::array::from_fn(|q| (b[q] + kd[q] * d[k]) + ks[q] * s[k]);
             }
         }
         (true, false) => {
             let d = &d[..n];
             for k in 0..n {
-                let b = base(cov[k]);
+                let b = base(k);
                 out[k] = std::array::from_fn(|q| b[q] + kd[q] * d[k]);
             }
         }
         (false, true) => {
             let s = &s[..n];
             for k in 0..n {
-                let b = base(cov[k]);
+                let b = base(k);
                 out[k] = std::array::from_fn(|q| b[q] + ks[q] * s[k]);
             }
         }
         (false, false) => {
             for k in 0..n {
-                out[k] = base(cov[k]);
+                out[k] = base(k);
             }
         }
     }
@@ -1992,6 +2026,10 @@ mod tests {
             let mut interior = 0;
             for js in 0..h.div_ceil(2) {
                 let (e0, e1) = cols.interior(row_extent(js, h).1, g.rows[js]);
+                // The recombination reads the interior from the geometry,
+                // for the mirrored rows too.
+                assert_eq!(g.inner[js], (e0, e1), "{w}×{h} row {js}");
+                assert_eq!(g.inner[h - 1 - js], (e0, e1), "{w}×{h} row {}", h - 1 - js);
                 let yc = y_edge(js as f64 + 0.5, h) as f32;
                 for i in e0..e1 {
                     let p = js * w + i;
