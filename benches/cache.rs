@@ -4,8 +4,12 @@
 //! render after one change, where only what the change invalidates is
 //! recomputed:
 //!
-//! - `coefficient`: ks changes, so the cached terms are only recombined;
-//! - `shininess`: n changes, so only the specular buffer is recomputed;
+//! - `coefficient`: ks changes, so the cached terms are only recombined,
+//!   and into the film the last frame left untouched only the columns
+//!   where the specular term is non-zero are rewritten;
+//! - `kd`: kd changes: the terms recombined into every pixel;
+//! - `shininess`: n changes, so only the specular buffer is recomputed
+//!   (and rewritten where the old or the new lobe reaches);
 //! - `light`: the light moves, so the geometry (coverage, mean normals) is
 //!   kept and the diffuse and specular buffers recomputed;
 //! - `from_scratch`: everything.
@@ -51,8 +55,9 @@ fn cache(c: &mut Criterion) {
         // Two scenes that differ in one input, rendered alternately, so each
         // frame sees exactly one change.
         type Change = fn(&mut Scene);
-        let pairs: [(&str, Change); 3] = [
+        let pairs: [(&str, Change); 4] = [
             ("coefficient", |s| s.material.ks = 0.35),
+            ("kd", |s| s.material.kd = 0.65),
             ("shininess", |s| s.material.shininess = 110.0),
             ("light", |s| {
                 s.lights[0] =

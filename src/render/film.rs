@@ -7,12 +7,38 @@ use std::io::Write;
 use std::path::Path;
 
 /// A W×H image of linear RGB radiance, row-major, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub struct Film {
     width: usize,
     height: usize,
     pixels: Vec<[f32; 3]>,
+    /// Who wrote the pixels last, if a renderer did and nothing has
+    /// touched them since: see [`Film::stamp`]. 0: unknown.
+    stamp: u64,
 }
+
+/// A copy is a different film: its stamp is not copied, so no renderer
+/// takes it for the one it wrote.
+impl Clone for Film {
+    fn clone(&self) -> Self {
+        Self {
+            width: self.width,
+            height: self.height,
+            pixels: self.pixels.clone(),
+            stamp: 0,
+        }
+    }
+}
+
+/// Films are equal when their pixels are (the stamp is bookkeeping).
+impl PartialEq for Film {
+    fn eq(&self, other: &Self) -> bool {
+        (self.width, self.height) == (other.width, other.height) && self.pixels == other.pixels
+    }
+}
+
+/// Stamps unique over the process (0 is never one).
+static NEXT_STAMP: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 /// Why a film could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -70,12 +96,17 @@ impl Film {
             width,
             height,
             pixels: vec![[0.0; 3]; width * height],
+            stamp: 0,
         }
     }
 
-    /// Resizes in place, reusing the allocation when it is large enough.
+    /// Resizes in place, reusing the allocation when it is large enough
+    /// (the same size keeps the pixels, and the stamp, as they are).
     pub fn resize(&mut self, width: usize, height: usize) {
         assert!(width > 0 && height > 0, "a film has at least one pixel");
+        if (width, height) != (self.width, self.height) {
+            self.stamp = 0;
+        }
         self.width = width;
         self.height = height;
         self.pixels.resize(width * height, [0.0; 3]);
@@ -99,6 +130,7 @@ impl Film {
 
     /// Sets the pixel in column `i`, row `j`.
     pub fn set(&mut self, i: usize, j: usize, rgb: [f32; 3]) {
+        self.stamp = 0;
         self.pixels[j * self.width + i] = rgb;
     }
 
@@ -110,7 +142,25 @@ impl Film {
 
     /// All pixels, mutable, row-major from the top row.
     pub fn pixels_mut(&mut self) -> &mut [[f32; 3]] {
+        self.stamp = 0;
         &mut self.pixels
+    }
+
+    /// The stamp a renderer left on the film with [`Film::new_stamp`]: the
+    /// same value as long as no pixel has been open to change since (any
+    /// `set`, `pixels_mut` or resize clears it). So a renderer that finds
+    /// its own stamp knows the pixels are its last frame's, and may
+    /// rewrite only those that change.
+    #[must_use]
+    pub fn stamp(&self) -> u64 {
+        self.stamp
+    }
+
+    /// Marks the film as written by whoever keeps the returned stamp (a
+    /// value no other film or call gets).
+    pub fn new_stamp(&mut self) -> u64 {
+        self.stamp = NEXT_STAMP.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.stamp
     }
 
     /// 8-bit sRGB, RGBA with alpha 255, row-major from the top row.

@@ -109,6 +109,15 @@ impl Renderer {
         self.terms.last
     }
 
+    /// How many of the film's pixels the last render wrote: all of them,
+    /// except where an aa frame of the lab sphere found the film as its
+    /// last frame left it (see [`Film::stamp`]) and only the specular term
+    /// changed (a ks or shininess slider), or nothing did (then 0).
+    #[must_use]
+    pub fn last_rewritten(&self) -> usize {
+        self.terms.rewritten
+    }
+
     /// Forgets everything derived from earlier frames, so the next render
     /// starts from scratch (buffers are kept; they hold no results).
     pub fn invalidate(&mut self) {
@@ -129,6 +138,8 @@ impl Renderer {
     ) -> RenderStats {
         let (w, h) = (settings.width, settings.height);
         film.resize(w, h);
+        // Every path but the cached terms' writes the whole film.
+        self.terms.rewritten = w * h;
         if !scene.is_lab_sphere() {
             // Meshes and maps depend only on the object: load them once, not
             // on every frame of a slider drag.

@@ -198,6 +198,32 @@ pub(crate) struct Terms {
     sub: Vec<(Frame, Frame)>,
     bare: Option<Frame>,
     pub last: TermPasses,
+    /// The film the last one-light frame was recombined into (its
+    /// [`Film::stamp`]), what its pixels depend on, and its specular
+    /// columns: a later frame into the same untouched film that changes
+    /// only the specular term rewrites only the columns where it was or
+    /// is non-zero.
+    film: Option<(u64, FilmKey, SpecState)>,
+    last_s_cols: Vec<(usize, usize)>,
+    /// Pixels the last frame's recombination wrote.
+    pub rewritten: usize,
+}
+
+/// What a one-light frame's pixels depend on outside its specular columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FilmKey {
+    geometry: GeometryKey,
+    diffuse: Option<DiffuseKey>,
+    kd: [f32; 3],
+    ambient: [f32; 3],
+    background: [f32; 3],
+}
+
+/// And what they depend on inside them besides: ks ⊙ S̄.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SpecState {
+    ks: [f32; 3],
+    s: Option<SpecularKey>,
 }
 
 #[derive(Debug, Default)]
@@ -252,6 +278,7 @@ impl CornerRow {
 impl Terms {
     /// Forgets every buffer's validity (buffers are kept).
     pub fn invalidate(&mut self) {
+        self.film = None;
         self.geometry.key = None;
         self.spare.key = None;
         for l in &mut self.lights {
@@ -335,11 +362,51 @@ impl Terms {
             if need_s {
                 spec.cull_columns(&mut terms.s_cols);
             }
+            let film_key = FilmKey {
+                geometry: gkey,
+                diffuse: light.diffuse.then_some(d_key),
+                kd: light.kd,
+                ambient: frame.ambient,
+                background: frame.background,
+            };
+            let spec_state = SpecState {
+                ks: light.ks,
+                s: light.specular.then_some(s_key),
+            };
+            // The film holds the last frame, untouched, and only the
+            // specular term may differ: rewrite the columns where the old
+            // or the new one is non-zero (per band), or nothing at all.
+            let only_spec = match self.film {
+                Some((stamp, key, state)) if stamp == film.stamp() && key == film_key => {
+                    Some(state != spec_state)
+                }
+                _ => None,
+            };
+            if only_spec == Some(false) {
+                self.last = passes;
+                self.rewritten = 0;
+                return (0, 0);
+            }
             // Both sized, used or not, so that the bands zip.
             terms.d.resize(n, 0.0);
             terms.s.resize(n, 0.0);
             let (d, s) = (&mut terms.d, &mut terms.s);
             let (s_cols, mask) = (&terms.s_cols, &terms.mask);
+            let last_s_cols = &self.last_s_cols;
+            // The columns each band rewrites (None: all).
+            let rewrite = |band: usize| {
+                only_spec.map(|_| {
+                    let (a, b) = s_cols.get(band).copied().unwrap_or((0, w));
+                    let (c, d) = last_s_cols.get(band).copied().unwrap_or((0, w));
+                    match (a < b, c < d) {
+                        (true, true) => (a.min(c), b.max(d)),
+                        (true, false) => (a, b),
+                        (false, true) => (c, d),
+                        (false, false) => (0, 0),
+                    }
+                })
+            };
+            let rewritten = AtomicU64::new(0);
             let geo = &self.geometry;
             let d_band = need_d.then(|| diffuse_bands(d_frame, (geo, mask), &counters));
             let s_band = need_s.then(|| spec.bands((geo, mask), s_cols, &counters));
@@ -361,9 +428,14 @@ impl Terms {
                             f(s, j0, j1, &mut sc);
                         }
                     }
-                    recombine_band_one(frame, geo, (d, s), (s_cols, j0), (band, j0), out);
+                    let cols = rewrite(band);
+                    let n = recombine_band_one(frame, geo, (d, s), (s_cols, j0), (band, cols), out);
+                    rewritten.fetch_add(n as u64, Ordering::Relaxed);
                 });
             drop((d_band, s_band));
+            self.rewritten = rewritten.into_inner() as usize;
+            self.film = Some((film.new_stamp(), film_key, spec_state));
+            self.last_s_cols.clone_from(&terms.s_cols);
             if need_d {
                 terms.d_key = Some(d_key);
                 passes.diffuse += 1;
@@ -421,6 +493,8 @@ impl Terms {
             }
         }
         self.last = passes;
+        self.film = None;
+        self.rewritten = n;
         recombine(frame, &self.geometry, &self.lights, film);
         (counters.samples.into_inner(), counters.hard.into_inner())
     }
@@ -1634,27 +1708,43 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 /// One band of the recombination for one light: the film's rows j0.. (as
 /// many as `out` holds) from c, D̄ and S̄. The buffers `d` and `s` hold the
 /// rows from `origin` on (0 for whole buffers, j0 for a band's own).
+/// `only`: rewrite just these columns, the film holding the rest already.
+/// Returns the pixels written.
 fn recombine_band_one(
     frame: &Frame,
     geo: &Geometry,
     (d, s): (&[f32], &[f32]),
     (s_cols, origin): (&[(usize, usize)], usize),
-    (band, j0): (usize, usize),
+    (band, only): (usize, Option<(usize, usize)>),
     out: &mut [[f32; 3]],
-) {
+) -> usize {
     let w = frame.width;
+    let j0 = band * BAND;
     let fl = &frame.lights[0];
+    let mut written = 0;
     for (r, row) in out.chunks_mut(w).enumerate() {
         let j = j0 + r;
         let (i0, i1) = geo.rows[j];
-        fill_rgb(&mut row[..i0], frame.background);
-        fill_rgb(&mut row[i1..], frame.background);
         let (c0, c1) = s_cols.get(band).copied().unwrap_or((0, w));
         let spec = (c0.clamp(i0, i1), c1.clamp(i0, i1));
-        let at = ((j - origin) * w, geo.stored_row(j, w).0, i0);
         let inner = geo.inner[j];
-        recombine_one(frame, fl, geo, (d, s), (spec, inner), at, &mut row[i0..i1]);
+        let (a, b) = match only {
+            // Only columns that cover the disk can change.
+            Some((a, b)) => (a.clamp(i0, i1), b.clamp(i0, i1)),
+            None => {
+                fill_rgb(&mut row[..i0], frame.background);
+                fill_rgb(&mut row[i1..], frame.background);
+                written += w - (i1 - i0);
+                (i0, i1)
+            }
+        };
+        if a < b {
+            let at = ((j - origin) * w, geo.stored_row(j, w).0, a);
+            recombine_one(frame, fl, geo, (d, s), (spec, inner), at, &mut row[a..b]);
+            written += b - a;
+        }
     }
+    written
 }
 
 /// [`recombine_span`] for one light, the common case: each pixel's three
@@ -2042,6 +2132,140 @@ mod tests {
             }
             assert!(interior > w * h / 4, "{w}×{h}: {interior}");
         }
+    }
+
+    /// A one-light frame into the film its renderer last wrote, untouched,
+    /// rewrites only what the change can alter: the specular columns for
+    /// ks, n, the model or the specular colour, nothing for no change; the
+    /// pixels are those of a fresh render, bit for bit. A film touched
+    /// since (`set`, `pixels_mut`), a copy, or another film in between is
+    /// rewritten whole, and so is every frame after `invalidate`.
+    #[test]
+    fn an_untouched_film_is_rewritten_only_where_the_change_reaches() {
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        enum Rewrite {
+            Nothing,
+            Part,
+            All,
+        }
+        let settings = RenderSettings::new(160, 140);
+        let total = 160 * 140;
+        let mut s = Scene {
+            model: Model::BlinnPhong,
+            lights: vec![Light::directional(Vec3::ONE, Vec3::ONE).expect("valid")],
+            ambient_light: Vec3::ONE,
+            ..Scene::default()
+        };
+        (s.material.ka, s.material.kd, s.material.ks) = (0.1, 0.6, 0.3);
+        s.material.shininess = 100.0;
+        let fresh = |s: &Scene| {
+            let mut f = Film::new(1, 1);
+            Renderer::new().render_into(s, &settings, &mut f);
+            f
+        };
+        let bits =
+            |f: &Film| -> Vec<u32> { f.pixels().iter().flatten().map(|v| v.to_bits()).collect() };
+        let kind = |n: usize| match n {
+            0 => Rewrite::Nothing,
+            n if n == total => Rewrite::All,
+            _ => Rewrite::Part,
+        };
+        let mut kept = Renderer::new();
+        let mut film = Film::new(1, 1);
+        kept.render_into(&s, &settings, &mut film);
+        assert_eq!(kind(kept.last_rewritten()), Rewrite::All);
+        type Change = fn(&mut Scene, &mut Film);
+        let steps: [(&str, Change, Rewrite); 16] = [
+            ("nothing", |_, _| {}, Rewrite::Nothing),
+            ("ks", |s, _| s.material.ks = 0.5, Rewrite::Part),
+            // Wider, then narrower: the columns it leaves are rewritten too
+            // (at n = 250 the lowest band it reached at n = 30 has none).
+            (
+                "shininess",
+                |s, _| s.material.shininess = 30.0,
+                Rewrite::Part,
+            ),
+            (
+                "narrower",
+                |s, _| s.material.shininess = 250.0,
+                Rewrite::Part,
+            ),
+            ("wider", |s, _| s.material.shininess = 60.0, Rewrite::Part),
+            ("model", |s, _| s.model = Model::Phong, Rewrite::Part),
+            (
+                "specular colour",
+                |s, _| s.material.specular_color = Vec3::new(0.2, 0.9, 0.4),
+                Rewrite::Part,
+            ),
+            ("no specular", |s, _| s.material.ks = 0.0, Rewrite::Part),
+            ("specular back", |s, _| s.material.ks = 0.3, Rewrite::Part),
+            ("kd", |s, _| s.material.kd = 0.2, Rewrite::All),
+            ("ka", |s, _| s.material.ka = 0.4, Rewrite::All),
+            (
+                "background",
+                |s, _| s.background = Vec3::splat(0.1),
+                Rewrite::All,
+            ),
+            (
+                "light",
+                |s, _| {
+                    s.lights[0] =
+                        Light::directional(Vec3::new(-1.0, 0.5, 1.0), Vec3::ONE).expect("valid");
+                },
+                Rewrite::All,
+            ),
+            (
+                "a pixel set",
+                |s, f| {
+                    f.set(80, 70, [9.0; 3]);
+                    s.material.ks = 0.6;
+                },
+                Rewrite::All,
+            ),
+            (
+                "pixels written",
+                |s, f| {
+                    f.pixels_mut()[0] = [7.0; 3];
+                    s.material.shininess = 200.0;
+                },
+                Rewrite::All,
+            ),
+            ("ks again", |s, _| s.material.ks = 0.35, Rewrite::Part),
+        ];
+        for (name, change, expect) in steps {
+            change(&mut s, &mut film);
+            kept.render_into(&s, &settings, &mut film);
+            assert_eq!(kind(kept.last_rewritten()), expect, "{name}");
+            assert!(
+                bits(&film) == bits(&fresh(&s)),
+                "{name}: not a fresh render's pixels"
+            );
+        }
+        // A copy of the film, or another film in between, is not the one
+        // the renderer wrote last.
+        let mut copy = film.clone();
+        s.material.ks = 0.45;
+        kept.render_into(&s, &settings, &mut copy);
+        assert_eq!(kind(kept.last_rewritten()), Rewrite::All, "a copy");
+        let mut other = Film::new(160, 140);
+        s.material.ks = 0.5;
+        kept.render_into(&s, &settings, &mut other);
+        assert_eq!(kind(kept.last_rewritten()), Rewrite::All, "another film");
+        s.material.ks = 0.55;
+        kept.render_into(&s, &settings, &mut film);
+        assert_eq!(
+            kind(kept.last_rewritten()),
+            Rewrite::All,
+            "back to the first"
+        );
+        assert!(bits(&film) == bits(&fresh(&s)));
+        kept.invalidate();
+        kept.render_into(&s, &settings, &mut film);
+        assert_eq!(
+            kind(kept.last_rewritten()),
+            Rewrite::All,
+            "after invalidate"
+        );
     }
 
     /// A renderer that keeps its terms gives, after every kind of change,
