@@ -12,6 +12,8 @@
 //!   (and rewritten where the old or the new lobe reaches);
 //! - `light`: the light moves, so the geometry (coverage, mean normals) is
 //!   kept and the diffuse and specular buffers recomputed;
+//! - `unchanged`: the same scene into the film it left: nothing is
+//!   rendered;
 //! - `from_scratch`: everything.
 //!
 //! `cargo bench --bench cache`. The machine is shared: compare the rows of
@@ -77,6 +79,11 @@ fn cache(c: &mut Criterion) {
                 })
             });
         }
+        // The same scene again into the film it left: nothing to render.
+        renderer.render_into(&base, &settings, &mut film);
+        group.bench_function(BenchmarkId::from_parameter("unchanged"), |b| {
+            b.iter(|| black_box(renderer.render_into(black_box(&base), &settings, &mut film)))
+        });
         group.bench_function(BenchmarkId::from_parameter("from_scratch"), |b| {
             b.iter(|| {
                 renderer.invalidate();
