@@ -148,7 +148,8 @@ impl Film {
 
     /// The stamp a renderer left on the film with [`Film::new_stamp`]: the
     /// same value as long as no pixel has been open to change since (any
-    /// `set`, `pixels_mut` or resize clears it). So a renderer that finds
+    /// `set`, `pixels_mut` or resize to another size clears it, and a
+    /// clone starts without one). So a renderer that finds
     /// its own stamp knows the pixels are its last frame's, and may
     /// rewrite only those that change.
     #[must_use]

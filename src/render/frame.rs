@@ -138,9 +138,7 @@ impl Lobe {
         );
         (lo <= hi).then(|| (a * hi.cos(), a * lo.cos()))
     }
-}
 
-impl Lobe {
     /// The index range of the centres x = x0 + k·dx, k ∈ [0, n), of the
     /// row at height y where the factor can exceed the cull level; `None`
     /// if it is not bounded (no cull radius).

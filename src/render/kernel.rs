@@ -499,12 +499,7 @@ impl Chord<'_> {
         let len = self.xs.len().min(self.nz.len()).min(out.len());
         let end = s.end.min(len);
         let start = s.start.min(end);
-        let p = Self {
-            xs: &self.xs[start..end],
-            nz: &self.nz[start..end],
-            y: self.y,
-        };
-        (p, &mut out[start..end])
+        (self.points(start..end), &mut out[start..end])
     }
 
     /// The normal at point k.
