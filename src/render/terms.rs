@@ -52,7 +52,9 @@ use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
 use super::view::{x_edge, y_edge};
-use crate::shade::{HalfVector, Model, near_suffices};
+use crate::shade::{
+    HalfVector, Model, blinn_phong_by, int_exponent, near_suffices, phong_by, pow_1m_int,
+};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -240,6 +242,8 @@ struct Scratch {
     flag: Vec<u8>,
     /// The x of a band's pixel centres (see [`centre_row_x`]).
     xs: Vec<f32>,
+    /// Scratch of [`pow_1m_int`].
+    pow: Vec<f32>,
     /// The closed-form corner values of a band's current row, at its top
     /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
     corners: [CornerRow; 2],
@@ -1216,9 +1220,10 @@ fn diffuse_bands<'a>(
                 let lm = Vec3::new(l.x, sy * l.y, l.z);
                 // The rim pixels at both ends from the stored m, the rest
                 // from z̄ and the centres: x_c, and m_y the stored row's y_c
-                // (the geometry pass's values and rim test, exactly).
+                // (the geometry pass's values and rim test, exactly, as
+                // `Geometry::inner` holds them).
                 let js = if sy > 0.0 { j } else { h - 1 - j };
-                let (e0, e1) = s.cols.interior(row_extent(js, h).1, (i0, i1));
+                let (e0, e1) = geo.inner[j];
                 for (a, b) in [(i0, e0), (e1, i1)] {
                     diffuse_row(
                         lm,
@@ -1378,20 +1383,42 @@ fn spec_factor(
 }
 
 /// The factor at the pixel centres `xs` of a row at height y, 0 outside
-/// the disk; `near`: take the lobe by `pow_1m_near` (see `SpecPass::near`).
+/// the disk; `near`: take the lobe by `pow_1m_near` (see `SpecPass::near`);
+/// `int`: an integer exponent that [`pow_1m_int`] takes, which then takes
+/// the power (`d0` its scratch).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
 fn spec_row(
-    (model, near): (Model, bool),
+    (model, near, int): (Model, bool, Option<u32>),
     l: Vec3,
     hv: &HalfVector,
     shininess: f32,
     (xs, y): (&[f32], f32),
-    out: &mut [f32],
+    (out, d0): (&mut [f32], &mut Vec<f32>),
 ) {
+    if let Some(k) = int {
+        // d = 1 − cos α (1 where the factor is 0), then the power.
+        if !hv.defined {
+            // No H (L = −V): the lobes are 0.
+            out.fill(0.0);
+            return;
+        }
+        let identity = |d: f32, _: f32| d;
+        match model {
+            Model::Phong => d_row(|n| phong_by(n, hv, shininess, identity), l, (xs, y), out),
+            _ => d_row(
+                |n| blinn_phong_by(n, hv, shininess, identity),
+                l,
+                (xs, y),
+                out,
+            ),
+        }
+        pow_1m_int(out, d0, k);
+        return;
+    }
     by_lobe!(model, near, |lobe| {
         for (v, &x) in out.iter_mut().zip(xs) {
             let r2 = x * x + y * y;
@@ -1400,6 +1427,18 @@ fn spec_row(
             *v = if r2 <= 1.0 { s } else { 0.0 };
         }
     });
+}
+
+/// `d_of(N)` = 1 − cos α at the centres `xs` of a row at height y, 1 where
+/// the gated factor is 0 (N·L ≤ 0, off the disk): [`pow_1m_int`]'s input.
+#[inline(always)]
+fn d_row(d_of: impl Fn(Vec3) -> f32, l: Vec3, (xs, y): (&[f32], f32), out: &mut [f32]) {
+    for (v, &x) in out.iter_mut().zip(xs) {
+        let r2 = x * x + y * y;
+        let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
+        let lit = (n.dot(l) > 0.0) & (r2 <= 1.0);
+        *v = if lit { d_of(n) } else { 1.0 };
+    }
 }
 
 /// One row of the specular pass over pixel columns of the cull range:
@@ -1550,6 +1589,7 @@ impl SpecPass<'_> {
         };
         let (model, n) = (self.model, self.shininess);
         let near = self.near();
+        let int = int_exponent(n);
         let (pw, ph) = pixel_size(w, h);
         let (hx, hy) = (0.5 * pw, 0.5 * ph);
         let reach = self.reach()?;
@@ -1577,6 +1617,7 @@ impl SpecPass<'_> {
                     flag,
                     cols,
                     xs,
+                    pow,
                     ..
                 } = &mut *s;
                 grid.resize(rows * gw, 0.0);
@@ -1593,7 +1634,8 @@ impl SpecPass<'_> {
                         let y = y_edge(jj as f64 + 0.5, h);
                         let (a, b) = lobe.row_centres(y, (x0, pw, gw)).unwrap_or((0, gw));
                         let (xs, y) = (&xs[a..b], y as f32);
-                        spec_row((model, near), l, &hv, n, (xs, y), &mut row[a..b]);
+                        let lobe_by = (model, near, int);
+                        spec_row(lobe_by, l, &hv, n, (xs, y), (&mut row[a..b], pow));
                         (a, b)
                     } else {
                         (0, 0)
@@ -1943,6 +1985,51 @@ mod tests {
         s.material.shininess = 60.0;
         s.material.kd = 0.5;
         s
+    }
+
+    /// An integer exponent that `pow_1m_int` takes gives S̄ within its
+    /// absolute bound (1e-6) of the general power's: n and the next
+    /// float above it (not an integer, so the general power; the lobe
+    /// itself moves by less than 1e-7 between them) agree that closely in
+    /// every pixel, and differ somewhere, so the integer path was taken.
+    #[test]
+    fn integer_exponents_agree_with_the_general_power() {
+        let (w, h) = (160, 144);
+        let settings = RenderSettings::new(w, h);
+        for model in [Model::BlinnPhong, Model::Phong] {
+            for n in [8.0f32, 10.0, 32.0, 48.0, 64.0] {
+                assert!(int_exponent(n).is_some(), "{n}");
+                assert!(int_exponent(n.next_up()).is_none(), "{n}");
+                let render = |n: f32| {
+                    let mut sc = scene();
+                    sc.lights.truncate(1);
+                    sc.model = model;
+                    (sc.material.kd, sc.material.ks, sc.material.shininess) = (0.0, 1.0, n);
+                    let mut frame = Frame::empty();
+                    frame.prepare(&sc, &settings);
+                    assert!(covers(&frame), "{model} n {n}");
+                    let mut terms = Terms::default();
+                    let mut film = Film::new(w, h);
+                    terms.render(&frame, true, &mut film);
+                    film
+                };
+                let (int, general) = (render(n), render(n.next_up()));
+                let mut worst = 0.0f32;
+                for j in 0..h {
+                    for i in 0..w {
+                        let (a, b) = (int.get(i, j), general.get(i, j));
+                        for c in 0..3 {
+                            worst = worst.max((a[c] - b[c]).abs());
+                        }
+                    }
+                }
+                assert!(worst <= 1e-6, "{model} n {n}: {worst:e}");
+                assert!(
+                    worst > 0.0,
+                    "{model} n {n}: the same bits, so the same path"
+                );
+            }
+        }
     }
 
     /// The one-light recombination gives the general one's bits, with the

@@ -13,6 +13,8 @@
 //! - `pow_1m(d, n)` and, for d ≤ [`NEAR_D`], `pow_1m_near(d, n)`: relative
 //!   error ≤ 5e-6 for n from 1 to 10⁷ wherever the value is ≥ 1e-7 (the
 //!   rounding of n·ln(1 − d) to f32 dominates: e^(ulp·|x|)).
+//! - `pow_1m_int` for integer n of up to [`INT_MAX_STEPS`] steps: absolute
+//!   error ≤ 16u ≈ 9.5e-7, and relative precision near the peak.
 
 /// 1.5 · 2²³: adding and subtracting it rounds an f32 of magnitude < 2²² to
 /// the nearest integer, and leaves that integer in the low mantissa bits.
@@ -148,6 +150,67 @@ pub fn near_suffices(n: f64, cull: f64) -> bool {
     n > 0.0 && -n * (-f64::from(NEAR_D)).ln_1p() >= (1.0 / cull).ln()
 }
 
+/// Exponents [`pow_1m_int()`] takes: integers n ≥ 1 whose binary
+/// exponentiation needs at most this many steps (squarings plus
+/// multiplications); 32 takes five, 64 six, 10 four, 100 eight.
+pub const INT_MAX_STEPS: u32 = 6;
+
+/// The integer n if [`pow_1m_int()`] takes it (see [`INT_MAX_STEPS`]).
+#[must_use]
+pub fn int_exponent(n: f32) -> Option<u32> {
+    if !((1.0..=4096.0).contains(&n) && n.fract() == 0.0) {
+        return None;
+    }
+    let k = n as u32;
+    let steps = (31 - k.leading_zeros()) + k.count_ones() - 1;
+    (steps <= INT_MAX_STEPS).then_some(k)
+}
+
+/// (1 − d)^n in place over a slice, for an integer n ≥ 1: `values` holds d
+/// on entry (d ≥ 1 gives 0, as in [`pow_1m()`]) and the power on return;
+/// `d0` is scratch (kept by the caller, so a warm call does not allocate).
+///
+/// Binary exponentiation on δ = 1 − c rather than on c: squaring c is
+/// δ ← δ·(2 − δ), multiplying by c₀ = 1 − d is δ ← δ + d·(1 − δ). Both maps
+/// have a relative condition ≤ 1 and only positive terms, so δ keeps the
+/// relative precision of d (near the peak, where δ is tiny, every digit,
+/// as `pow_1m` keeps them), and 1 − δ at the end is within
+/// u·(2·squarings + 3·multiplications + 1) ≤ 16u ≈ 9.5e-7 (u = 2⁻²⁴) of
+/// the exact power of the given d. Relative precision is lost only in the
+/// far tail, where the value is below that absolute error.
+///
+/// No logarithm, exponential or division: for n = 32 five passes of two
+/// operations, against about forty for `pow_1m`. One pass per step over
+/// the whole slice, so each is a plain loop the compiler vectorises.
+#[inline(always)]
+pub fn pow_1m_int(values: &mut [f32], d0: &mut Vec<f32>, n: u32) {
+    for v in values.iter_mut() {
+        *v = v.clamp(0.0, 1.0);
+    }
+    if n == 0 {
+        values.fill(1.0);
+        return;
+    }
+    let top = 31 - n.leading_zeros();
+    if n.count_ones() > 1 {
+        d0.clear();
+        d0.extend_from_slice(values);
+    }
+    for bit in (0..top).rev() {
+        for v in values.iter_mut() {
+            *v *= 2.0 - *v;
+        }
+        if (n >> bit) & 1 == 1 {
+            for (v, &d) in values.iter_mut().zip(d0.iter()) {
+                *v += d * (1.0 - *v);
+            }
+        }
+    }
+    for v in values.iter_mut() {
+        *v = 1.0 - *v;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,6 +285,50 @@ mod tests {
             }
         }
         assert!(!near_suffices(0.0, 0.5), "n = 0 is pow_1m's");
+    }
+
+    #[test]
+    fn pow_1m_int_matches_f64_within_its_absolute_bound() {
+        let taken: Vec<u32> = (1..=200).filter_map(|n| int_exponent(n as f32)).collect();
+        assert!(taken.contains(&32) && taken.contains(&64) && taken.contains(&10));
+        assert!(!taken.contains(&100), "100 takes eight steps");
+        for bad in [0.0, 0.5, 32.5, -4.0, f32::NAN, f32::INFINITY, 8192.0] {
+            assert_eq!(int_exponent(bad), None, "{bad}");
+        }
+        let mut d0 = Vec::new();
+        for &n in &taken {
+            // The documented bound: u·(2·squarings + 3·multiplications + 1).
+            let (squarings, multiplications) = (31 - n.leading_zeros(), n.count_ones() - 1);
+            let bound = f64::from(2 * squarings + 3 * multiplications + 1) * 2f64.powi(-24);
+            assert!(bound <= 16.0 * 2f64.powi(-24), "n {n}");
+            let ds: Vec<f32> = (0..=20_000)
+                .map(|i| {
+                    let t = f64::from(i) / 20_000.0;
+                    // Tiny d (the peak) to d = 1, and a few beyond.
+                    (10f64.powf(-12.0 + 12.0 * t) * if i % 7 == 0 { 1.5 } else { 1.0 }) as f32
+                })
+                .collect();
+            let mut v = ds.clone();
+            pow_1m_int(&mut v, &mut d0, n);
+            let mut worst = 0.0f64;
+            for (&d, &got) in ds.iter().zip(&v) {
+                let exact = (1.0 - f64::from(d).min(1.0)).powi(n as i32);
+                let err = (f64::from(got) - exact).abs();
+                assert!(
+                    err <= bound,
+                    "n {n} d {d}: {got} against {exact} (bound {bound:e})"
+                );
+                // Near the peak, relative precision as well.
+                if f64::from(d) * f64::from(n) < 1e-3 {
+                    assert!(err <= 4.0 * f64::from(f32::EPSILON) * exact, "n {n} d {d}");
+                }
+                worst = worst.max(err);
+            }
+            assert!(worst > 0.0, "n {n}: the test reached no rounding at all");
+        }
+        let mut v = vec![0.0, 1.0, 2.0, 0.5];
+        pow_1m_int(&mut v, &mut d0, 3);
+        assert_eq!(v, [1.0, 0.0, 0.0, 0.125], "the peak is 1, cos ≤ 0 gives 0");
     }
 
     #[test]

@@ -19,7 +19,10 @@ mod radiance;
 pub mod seasons;
 
 pub use blinn_phong::{blinn_phong, blinn_phong_by};
-pub use fastmath::{NEAR_D, exp_neg, ln_1m, near_suffices, pow_1m, pow_1m_near};
+pub use fastmath::{
+    INT_MAX_STEPS, NEAR_D, exp_neg, int_exponent, ln_1m, near_suffices, pow_1m, pow_1m_int,
+    pow_1m_near,
+};
 pub use half_vector::HalfVector;
 pub use lambert::lambert;
 pub use light::{Light, LightSample, az_el_to_dir, dir_to_az_el};
