@@ -1061,7 +1061,10 @@ fn corner_moments(x: f64, y: f64) -> [f64; 4] {
     } else {
         let x0 = (1.0 - y * y).max(0.0).sqrt().min(x);
         let seg = |u: f64| 0.5 * (u * (1.0 - u * u).max(0.0).sqrt() + u.asin());
-        let cube = |u: f64| (1.0 - u * u).max(0.0).powf(1.5) / 3.0;
+        let cube = |u: f64| {
+            let t = (1.0 - u * u).max(0.0);
+            t * t.sqrt() / 3.0
+        };
         let poly = |u: f64| u - u * u * u / 3.0;
         [
             x0 * y + (seg(x) - seg(x0)),
@@ -1275,10 +1278,8 @@ fn diffuse_bands<'a>(
                     });
                 });
             }
-            let samples = integrate_hard(frame, s, &hard, |x, y, z, f| {
-                for k in 0..f.len() {
-                    f[k] = (x[k] * l.x + y[k] * l.y + z[k] * l.z).max(0.0);
-                }
+            let samples = integrate_hard_inline(frame, s, &hard, |x, y, z| {
+                (x * l.x + y * l.y + z * l.z).max(0.0)
             });
             for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
                 out[j * w + i - base] = *a as f32;
@@ -1357,6 +1358,36 @@ fn integrate_hard(
             acc[owner[k]] += weight[k] * f64::from(batch.r[k]);
         }
     })
+}
+
+/// [`integrate_hard`] for a factor cheap enough to evaluate node by node
+/// as the rule emits it (the diffuse one): no batch, the same sums in the
+/// same order, so the same bits.
+fn integrate_hard_inline(
+    frame: &Frame,
+    s: &mut Scratch,
+    hard: &[(usize, usize, bool)],
+    factor: impl Fn(f32, f32, f32) -> f32,
+) -> u64 {
+    let (w, h) = (frame.width, frame.height);
+    let Scratch { breaks, acc, .. } = s;
+    acc.clear();
+    let mut nodes = 0u64;
+    for &(i, j, crossed) in hard {
+        let mut a = 0.0f64;
+        let emit = |x: f64, y: f64, z: f64, wt: f64| {
+            a += wt * f64::from(factor(x as f32, y as f32, z as f32));
+            nodes += 1;
+        };
+        let sq = square(i, j, w, h);
+        if crossed {
+            hard_pixel_nodes(frame, sq, breaks, emit);
+        } else {
+            uncrossed_pixel_nodes(frame, sq, emit);
+        }
+        acc.push(a);
+    }
+    nodes
 }
 
 /// The specular pass of one light.
