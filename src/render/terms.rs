@@ -1413,10 +1413,13 @@ fn spec_factor(
     if n.dot(l) > 0.0 { s } else { 0.0 }
 }
 
-/// The factor at the pixel centres `xs` of a row at height y, 0 outside
-/// the disk; `near`: take the lobe by `pow_1m_near` (see `SpecPass::near`);
-/// `int`: an integer exponent that [`pow_1m_int`] takes, which then takes
-/// the power (`d0` its scratch).
+/// The lobe at the pixel centres `xs` of a row at height y, 0 outside the
+/// disk, not gated by N·L: smooth across the terminator (n ≥ `KINK_BELOW`
+/// on this path), so the smooth-pixel rule holds for a pixel on either side
+/// whose stencil reaches over it; [`spec_pixels`] gates each pixel. `near`:
+/// take the lobe by `pow_1m_near` (see `SpecPass::near`); `int`: an
+/// integer exponent that [`pow_1m_int`] takes, which then takes the power
+/// (`d0` its scratch).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1424,14 +1427,13 @@ fn spec_factor(
 ))]
 fn spec_row(
     (model, near, int): (Model, bool, Option<u32>),
-    l: Vec3,
     hv: &HalfVector,
     shininess: f32,
     (xs, y): (&[f32], f32),
     (out, d0): (&mut [f32], &mut Vec<f32>),
 ) {
     if let Some(k) = int {
-        // d = 1 − cos α (1 where the factor is 0), then the power.
+        // d = 1 − cos α (1 off the disk: a factor of 0), then the power.
         if !hv.defined {
             // No H (L = −V): the lobes are 0.
             out.fill(0.0);
@@ -1439,13 +1441,8 @@ fn spec_row(
         }
         let identity = |d: f32, _: f32| d;
         match model {
-            Model::Phong => d_row(|n| phong_by(n, hv, shininess, identity), l, (xs, y), out),
-            _ => d_row(
-                |n| blinn_phong_by(n, hv, shininess, identity),
-                l,
-                (xs, y),
-                out,
-            ),
+            Model::Phong => d_row(|n| phong_by(n, hv, shininess, identity), (xs, y), out),
+            _ => d_row(|n| blinn_phong_by(n, hv, shininess, identity), (xs, y), out),
         }
         pow_1m_int(out, d0, k);
         return;
@@ -1454,29 +1451,31 @@ fn spec_row(
         for (v, &x) in out.iter_mut().zip(xs) {
             let r2 = x * x + y * y;
             let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
-            let s = spec_factor(lobe, l, hv, shininess, n);
+            let s = lobe(n, hv, shininess);
             *v = if r2 <= 1.0 { s } else { 0.0 };
         }
     });
 }
 
-/// `d_of(N)` = 1 − cos α at the centres `xs` of a row at height y, 1 where
-/// the gated factor is 0 (N·L ≤ 0, off the disk): [`pow_1m_int`]'s input.
+/// `d_of(N)` = 1 − cos α at the centres `xs` of a row at height y, 1 (a
+/// factor of 0) off the disk: [`pow_1m_int`]'s input.
 #[inline(always)]
-fn d_row(d_of: impl Fn(Vec3) -> f32, l: Vec3, (xs, y): (&[f32], f32), out: &mut [f32]) {
+fn d_row(d_of: impl Fn(Vec3) -> f32, (xs, y): (&[f32], f32), out: &mut [f32]) {
     for (v, &x) in out.iter_mut().zip(xs) {
         let r2 = x * x + y * y;
         let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
-        let lit = (n.dot(l) > 0.0) & (r2 <= 1.0);
-        *v = if lit { d_of(n) } else { 1.0 };
+        *v = if r2 <= 1.0 { d_of(n) } else { 1.0 };
     }
 }
 
-/// One row of the specular pass over pixel columns of the cull range:
-/// the smooth rule's value where the pixel's stencil is clean and its
-/// estimate small, else 0 with `flag` set if the pixel is covered. `near`:
-/// whether the terminator may come near the run (its stencils are tested
-/// for a crossing only then).
+/// One row of the specular pass over pixel columns of the cull range: the
+/// smooth rule's value (of the ungated lobe, see [`spec_row`]) where the
+/// pixel's stencil is clean and its estimate small and the pixel is lit,
+/// 0 where it is dark; a pixel the terminator may cross, or a lit or rim
+/// one whose rule is not clean, gets 0 with `flag` set if it is covered.
+/// `near`: whether the terminator may come near the run (its pixels are
+/// tested for a crossing only then; elsewhere the centre's side holds for
+/// the whole pixel).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1484,40 +1483,46 @@ fn d_row(d_of: impl Fn(Vec3) -> f32, l: Vec3, (xs, y): (&[f32], f32), out: &mut 
 ))]
 fn spec_pixels(
     l: Vec3,
-    (xc, far2w): (&[f32], &[f32]),
-    (yc, fyw2, wide, tol): (f32, f32, (f32, f32), f32),
+    (xc, far2): (&[f32], &[f32]),
+    (yc, fy2, half, tol): (f32, f32, (f32, f32), f32),
     (deep, cov): (&[u8], &[f32]),
     (val, err): (&[f32], &[f32]),
     (out, flag): (&mut [f32], &mut [u8]),
     near: bool,
 ) {
     let n = out.len();
-    let (xc, far2w, deep, cov, val, err, flag) = (
+    let (xc, far2, deep, cov, val, err, flag) = (
         &xc[..n],
-        &far2w[..n],
+        &far2[..n],
         &deep[..n],
         &cov[..n],
         &val[..n],
         &err[..n],
         &mut flag[..n],
     );
+    // `&`, not `&&`, and selects by bits: every operand is read, so no
+    // masked loads (slow on AMD processors). Dark for certain only on a
+    // pixel wholly inside the disk: a rim pixel's centre may lie off the
+    // sphere.
+    let lit = |x: f32, cz: f32| x * l.x + yc * l.y + cz * l.z > 0.0;
     if !near {
-        // `&`, not `&&`, and a select by bits: every operand is read, so
-        // no masked loads (slow on AMD processors).
         for k in 0..n {
+            let x = xc[k];
+            let lit = lit(x, (1.0 - x * x - yc * yc).max(0.0).sqrt());
             let clean = (deep[k] == 1) & (err[k] <= tol);
-            out[k] = keep_if(val[k], clean);
-            flag[k] = u8::from(!clean & (cov[k] > 0.0));
+            out[k] = keep_if(val[k], clean & lit);
+            flag[k] = u8::from(!clean & (lit | (cov[k] < 1.0)) & (cov[k] > 0.0));
         }
         return;
     }
     for k in 0..n {
         let x = xc[k];
         let cz = (1.0 - x * x - yc * yc).max(0.0).sqrt();
-        let clean =
-            (deep[k] == 1) & (err[k] <= tol) & !may_cross(l, (x, yc, cz), wide, far2w[k] + fyw2);
-        out[k] = keep_if(val[k], clean);
-        flag[k] = u8::from(!clean & (cov[k] > 0.0));
+        let lit = lit(x, cz);
+        let crossed = may_cross(l, (x, yc, cz), half, far2[k] + fy2);
+        let clean = (deep[k] == 1) & (err[k] <= tol) & !crossed;
+        out[k] = keep_if(val[k], clean & lit);
+        flag[k] = u8::from(!clean & (lit | crossed | (cov[k] < 1.0)) & (cov[k] > 0.0));
     }
 }
 
@@ -1625,7 +1630,6 @@ impl SpecPass<'_> {
         let (hx, hy) = (0.5 * pw, 0.5 * ph);
         let reach = self.reach()?;
         let half = (hx as f32, hy as f32);
-        let wide = ((hx + 2.0 * pw) as f32, (hy + 2.0 * ph) as f32);
         Some(
             move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
                 let Some(lobe) = reach else { return };
@@ -1666,7 +1670,7 @@ impl SpecPass<'_> {
                         let (a, b) = lobe.row_centres(y, (x0, pw, gw)).unwrap_or((0, gw));
                         let (xs, y) = (&xs[a..b], y as f32);
                         let lobe_by = (model, near, int);
-                        spec_row(lobe_by, l, &hv, n, (xs, y), (&mut row[a..b], pow));
+                        spec_row(lobe_by, &hv, n, (xs, y), (&mut row[a..b], pow));
                         (a, b)
                     } else {
                         (0, 0)
@@ -1686,7 +1690,7 @@ impl SpecPass<'_> {
                     let cy = y_edge(j as f64 + 0.5, h);
                     let rr = j - j0 + HALO;
                     stencil_row(grid, gw, rr, val, err);
-                    let (ny2, fy2, fyw2) = row_extent(j, h);
+                    let (ny2, fy2, _) = row_extent(j, h);
                     // The band's columns that the row covers: nothing outside
                     // them is read, so nothing is written there.
                     let (i0, i1) = geo.rows[j];
@@ -1698,8 +1702,8 @@ impl SpecPass<'_> {
                     mask.runs(j, (r0, r1), |a, b, near| {
                         spec_pixels(
                             l,
-                            (&cols.xc[a..b], &cols.far2_wide_f32[a..b]),
-                            (cy as f32, fyw2 as f32, wide, self.tol),
+                            (&cols.xc[a..b], &cols.far2_f32[a..b]),
+                            (cy as f32, fy2 as f32, half, self.tol),
                             (&geo.deep[at + a..at + b], &geo.cov[at + a..at + b]),
                             (&val[a - g0..b - g0], &err[a - g0..b - g0]),
                             (
