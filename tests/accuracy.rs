@@ -365,6 +365,31 @@ fn blinn_phong_aa() {
     );
 }
 
+/// Where the terminator cuts a wide lobe (the gated specular term jumps
+/// there by up to (N·H)^n ≈ 0.56^n, above 1/255 for n ≤ 9 only, so the
+/// families above would not see a wrong gate at n = 10), aa keeps its own
+/// error bound, the default 1e-5, in every pixel, not just 1/255.
+#[test]
+fn aa_keeps_its_tolerance_where_the_terminator_cuts_a_wide_lobe() {
+    let settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
+    let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
+    let mut failures = Vec::new();
+    for model in [Model::Phong, Model::BlinnPhong] {
+        for n in [10.0, 20.0] {
+            let scene = white_scene(model, 0.0, 0.0, 1.0, n, Vec3::ONE.normalize());
+            let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
+            assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{model} n={n}");
+            let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
+            let line = describe(&format!("{model} n={n}"), &st, bound);
+            eprintln!("{line}");
+            if st.over_bound > 0 {
+                failures.push(line);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 #[test]
 fn combined_centre() {
     run_family("combined", combined_cases(), PixelMode::Centre);
