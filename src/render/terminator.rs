@@ -187,7 +187,13 @@ mod tests {
 
     #[test]
     fn every_pixel_near_the_visible_terminator_is_marked() {
-        let reach = 2u32;
+        // 0: what the aa terms use; 2: a margin.
+        for reach in [0u32, 2] {
+            every_pixel_within_reach_is_marked(reach);
+        }
+    }
+
+    fn every_pixel_within_reach_is_marked(reach: u32) {
         let r = f64::from(reach);
         let mut mask = TerminatorMask::default();
         for (w, h) in [(1, 1), (7, 5), (97, 61), (256, 256), (333, 517), (512, 512)] {

@@ -63,9 +63,10 @@ use std::sync::{Mutex, PoisonError};
 /// Pixel centres beyond a pixel that the smooth-pixel rule reads.
 const HALO: usize = STENCIL_HALO;
 
-/// How far beyond a pixel the terminator mask looks: the specular pass
-/// tests the pixel's square widened by the stencil's halo.
-const MASK_REACH: u32 = HALO as u32;
+/// How far beyond a pixel the terminator mask looks: none, since the
+/// diffuse and specular passes both test a pixel's own square (the
+/// specular grid is ungated, so a stencil may reach over the terminator).
+const MASK_REACH: u32 = 0;
 
 /// The largest image the term path takes: its buffers hold about
 /// 8.5 + 8·lights bytes per pixel (0.4 GB at 4096² with two lights), where
@@ -610,9 +611,9 @@ fn z_row(xs: &[f32], h: usize, j: usize, out: &mut [f32]) {
     }
 }
 
-/// Per column of a w-wide image: the centre x (f32) and, for the pixel's
-/// square and for the square widened by two pixels, the least and largest
-/// x² (f64).
+/// Per column of a w-wide image: the centre x (f32), the least and
+/// largest x² over the pixel's square, and the x² of the stencil's
+/// centres (f64).
 #[derive(Debug, Default)]
 struct Columns {
     xc: Vec<f32>,
@@ -622,10 +623,8 @@ struct Columns {
     /// itself, one pixel out (paired with y² of the centre, two pixels out
     /// and one pixel out, see [`stencil_inside`]).
     stencil_x2: [Vec<f64>; 3],
-    /// `far2`, and the largest x² over the square widened by two pixels,
-    /// in f32.
+    /// `far2` in f32.
     far2_f32: Vec<f32>,
-    far2_wide_f32: Vec<f32>,
 }
 
 impl Columns {
@@ -635,7 +634,6 @@ impl Columns {
         self.near2.clear();
         self.far2.clear();
         self.far2_f32.clear();
-        self.far2_wide_f32.clear();
         for v in &mut self.stencil_x2 {
             v.clear();
         }
@@ -646,8 +644,6 @@ impl Columns {
             self.near2.push(near * near);
             self.far2.push(far * far);
             self.far2_f32.push((far * far) as f32);
-            self.far2_wide_f32
-                .push(((far + 2.0 * pw) * (far + 2.0 * pw)) as f32);
             // The stencil's centres reach two pixels along the axes and
             // one along the diagonals.
             self.stencil_x2[0].push((cx.abs() + 2.0 * pw).powi(2));
