@@ -1437,30 +1437,32 @@ fn spec_row(
         }
         let identity = |d: f32, _: f32| d;
         match model {
-            Model::Phong => d_row(|n| phong_by(n, hv, shininess, identity), (xs, y), out),
-            _ => d_row(|n| blinn_phong_by(n, hv, shininess, identity), (xs, y), out),
+            Model::Phong => centre_row(|n| phong_by(n, hv, shininess, identity), (xs, y), 1.0, out),
+            _ => centre_row(
+                |n| blinn_phong_by(n, hv, shininess, identity),
+                (xs, y),
+                1.0,
+                out,
+            ),
         }
         pow_1m_int(out, d0, k);
         return;
     }
     by_lobe!(model, near, |lobe| {
-        for (v, &x) in out.iter_mut().zip(xs) {
-            let r2 = x * x + y * y;
-            let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
-            let s = lobe(n, hv, shininess);
-            *v = if r2 <= 1.0 { s } else { 0.0 };
-        }
+        centre_row(|n| lobe(n, hv, shininess), (xs, y), 0.0, out);
     });
 }
 
-/// `d_of(N)` = 1 − cos α at the centres `xs` of a row at height y, 1 (a
-/// factor of 0) off the disk: [`pow_1m_int`]'s input.
+/// `f(N)` at the centres `xs` of a row at height y, `off` off the disk
+/// (for the lobe 0; for [`pow_1m_int`]'s input d = 1 − cos α, 1, a factor
+/// of 0).
 #[inline(always)]
-fn d_row(d_of: impl Fn(Vec3) -> f32, (xs, y): (&[f32], f32), out: &mut [f32]) {
+fn centre_row(f: impl Fn(Vec3) -> f32, (xs, y): (&[f32], f32), off: f32, out: &mut [f32]) {
     for (v, &x) in out.iter_mut().zip(xs) {
         let r2 = x * x + y * y;
         let n = Vec3::new(x, y, (1.0 - r2).max(0.0).sqrt());
-        *v = if r2 <= 1.0 { d_of(n) } else { 1.0 };
+        let s = f(n);
+        *v = if r2 <= 1.0 { s } else { off };
     }
 }
 
