@@ -248,6 +248,9 @@ struct Scratch {
     /// The closed-form corner values of a band's current row, at its top
     /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
     corners: [CornerRow; 2],
+    /// The geometry pass's pixels (i, j) above the quarter's diagonal that
+    /// need nodes: left for [`transpose_fix`] to copy.
+    skipped: Vec<(usize, usize)>,
 }
 
 /// [`corner_moments`] along one row edge of the image, per column edge,
@@ -791,6 +794,14 @@ fn geometry_row(
 /// [`Geometry::stored_row`]). The mirror of a pixel is within the same
 /// bound of the exact value as the pixel it is copied from, and the
 /// geometry is symmetric to the last bit.
+///
+/// A square image is also symmetric about the quarter's diagonal: pixel
+/// (i, j)'s centre (x, y) is the mirror image (−y, −x) of pixel (j, i)'s
+/// (x_edge(k) = −y_edge(k) exactly), so the covered part of one is the
+/// other's reflected, with the same c and z̄ and with m_x and m_y swapped
+/// and negated. There the node pixels above the diagonal (i > j), about
+/// half the rim's ring, are not integrated but copied from their
+/// transposes once every band is done ([`transpose_fix`]).
 fn geometry_pass(
     bare: &Frame,
     tol: f32,
@@ -834,6 +845,7 @@ fn geometry_pass(
                 err,
                 corners,
                 xs,
+                skipped,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
@@ -912,6 +924,10 @@ fn geometry_pass(
                     let deep_stencil =
                         rows_ok && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
                     deep[p] = u8::from(deep_stencil);
+                    if w == h && i > j {
+                        skipped.push((i, j));
+                        continue;
+                    }
                     hard += 1;
                     if CAP_ROUNDING / area <= f64::from(tol) {
                         // In closed form from the four corners: the covered
@@ -970,10 +986,43 @@ fn geometry_pass(
             }
             counters.add(samples, hard);
         });
+    if w == h {
+        for slot in scratch {
+            let mut s = slot.lock().unwrap_or_else(PoisonError::into_inner);
+            let Scratch { skipped, cols, .. } = &mut *s;
+            transpose_fix(g, w, cols, skipped);
+            skipped.clear();
+        }
+    }
     // The bottom half is the top's mirror image, read from there.
     for j in hq..h {
         g.rows[j] = g.rows[h - 1 - j];
         g.inner[j] = g.inner[h - 1 - j];
+    }
+}
+
+/// The node pixels (i, j) of a square image's top-left quarter that the
+/// geometry pass left to their transposes (j, i) (see [`geometry_pass`]),
+/// and their mirror images in the top right. `cols` is filled for the
+/// image's width. Off the rim only z̄ is copied: there c = 1 and m's x and
+/// y are the centre's exactly, as [`Columns::interior`] relies on (the rim
+/// test is symmetric to the last bit, so a rim pixel's transpose is a rim
+/// pixel that took the closed form or nodes).
+fn transpose_fix(g: &mut Geometry, w: usize, cols: &Columns, skipped: &[(usize, usize)]) {
+    for &(i, j) in skipped {
+        let (p, t) = (j * w + i, i * w + j);
+        let rim = cols.far2[i] + row_extent(j, w).1 >= 1.0;
+        let (c, x, y, z) = if rim {
+            (g.cov[t], -g.my[t], -g.mx[t], g.mz[t])
+        } else {
+            (1.0, cols.xc[i], y_edge(j as f64 + 0.5, w) as f32, g.mz[t])
+        };
+        (g.cov[p], g.mx[p], g.my[p], g.mz[p]) = (c, x, y, z);
+        // The right half's copy, unless the pixel is the middle column.
+        let q = j * w + (w - 1 - i);
+        if q != p {
+            (g.cov[q], g.mx[q], g.my[q], g.mz[q]) = (c, -x, y, z);
+        }
     }
 }
 
@@ -2552,6 +2601,63 @@ mod tests {
                 ((closed - num) / area).abs() < 1e-11,
                 "[{x0}, {x1}]×[{y0}, {y1}]: {closed} vs {num}"
             );
+        }
+    }
+
+    /// Every covered pixel's c and m, in all four quarters, against the
+    /// closed form ([`corner_moments`]) evaluated here pixel by pixel: on
+    /// square images (where the node pixels above the quarter's diagonal
+    /// are copied from their transposes, with m's x and y swapped and
+    /// negated) and on a non-square one. Within the geometry's bound plus
+    /// f32 rounding; the transposed pixels are counted, so the copy is
+    /// exercised.
+    #[test]
+    fn every_pixel_holds_its_own_moments_in_every_quarter() {
+        for (w, h) in [(256, 256), (333, 333), (512, 512), (160, 140)] {
+            let settings = RenderSettings::new(w, h);
+            let mut frame = Frame::empty();
+            frame.prepare(&scene(), &settings);
+            let mut terms = Terms::default();
+            let mut film = Film::new(w, h);
+            terms.render(&frame, true, &mut film);
+            let g = &terms.geometry;
+            let tol = f64::from(g.key.expect("rendered").tol);
+            let (mut worst, mut transposed) = (0.0f64, 0);
+            for j in 0..h {
+                let (i0, i1) = g.rows[j];
+                let (at, sy) = g.stored_row(j, w);
+                for i in i0..i1 {
+                    let (x0, x1, y0, y1) = square(i, j, w, h);
+                    let area = (x1 - x0) * (y1 - y0);
+                    let c = [(x1, y1, 1.0), (x0, y1, -1.0), (x1, y0, -1.0), (x0, y0, 1.0)];
+                    let exact: [f64; 4] = std::array::from_fn(|k| {
+                        c.iter()
+                            .map(|&(x, y, s)| s * corner_moments(x, y)[k])
+                            .sum::<f64>()
+                            / area
+                    });
+                    let p = at + i;
+                    let stored = [g.cov[p], g.mx[p], sy * g.my[p], g.mz[p]];
+                    for k in 0..4 {
+                        let err = (f64::from(stored[k]) - exact[k]).abs();
+                        worst = worst.max(err);
+                        assert!(
+                            err <= tol + 1e-7,
+                            "{w}×{h} ({i},{j}) moment {k}: {} against {}",
+                            stored[k],
+                            exact[k]
+                        );
+                    }
+                    let (iq, jq) = (i.min(w - 1 - i), j.min(h - 1 - j));
+                    transposed += usize::from(w == h && iq > jq && exact[0] < 1.0);
+                }
+            }
+            assert_eq!(
+                transposed > 0,
+                w == h,
+                "{w}×{h}: {transposed} transposed rim pixels"
+            );
+            assert!(worst > 0.0, "{w}×{h}");
         }
     }
 
