@@ -390,6 +390,32 @@ fn aa_keeps_its_tolerance_where_the_terminator_cuts_a_wide_lobe() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// Where the terminator runs along the rim or close to it (L = V, where
+/// N·L = z only touches 0 on the silhouette and rim pixels need no nodes;
+/// L one degree and a hundredth of a degree off V, where a thin dark sliver
+/// does cut them; and the grazing light), Lambert's aa keeps its own bound,
+/// the default 1e-5, in every pixel.
+#[test]
+fn aa_keeps_its_tolerance_where_the_terminator_hugs_the_rim() {
+    let settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
+    let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
+    let mut failures = Vec::new();
+    for deg in [0.0f32, 0.01, 1.0, 89.0] {
+        let (s, c) = deg.to_radians().sin_cos();
+        let dir = Vec3::new(s * 0.6, s * 0.8, c);
+        let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir);
+        let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
+        assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{deg}°");
+        let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
+        let line = describe(&format!("lambert, L {deg}° off V"), &st, bound);
+        eprintln!("{line}");
+        if st.over_bound > 0 {
+            failures.push(line);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 #[test]
 fn combined_centre() {
     run_family("combined", combined_cases(), PixelMode::Centre);

@@ -1143,22 +1143,47 @@ fn may_cross(a: Vec3, (cx, cy, cz): (f32, f32, f32), (hx, hy): (f32, f32), far2:
     g.abs().partial_cmp(&reach) != Some(std::cmp::Ordering::Greater)
 }
 
-/// Whether a·N = 0 may hold somewhere on the covered part of the pixel
-/// with x ∈ [x0, x1], y ∈ [y0, y1]: by interval arithmetic over the box
-/// that holds every normal there (z from its least to its largest value).
-/// Weaker than [`may_cross`] inside the disk, but it also decides pixels
-/// on the rim.
+/// Bounds on a·N over the covered part of the pixel with x ∈ [x0, x1],
+/// y ∈ [y0, y1]: by interval arithmetic over the box that holds every
+/// normal there (z from its least to its largest value).
 #[inline]
-fn may_cross_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
+fn dot_range_box(a: Vec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> (f64, f64) {
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let (hx, hy) = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
     let z_lo = (1.0 - far2(cx, cy, hx, hy)).max(0.0).sqrt();
     let z_hi = (1.0 - near2(cx, cy, hx, hy)).max(0.0).sqrt();
     let a = a.as_dvec3();
-    let span = |k: f64, lo: f64, hi: f64| (k * lo).min(k * hi)..=(k * lo).max(k * hi);
+    let span = |k: f64, lo: f64, hi: f64| ((k * lo).min(k * hi), (k * lo).max(k * hi));
     let (gx, gy, gz) = (span(a.x, x0, x1), span(a.y, y0, y1), span(a.z, z_lo, z_hi));
+    (gx.0 + gy.0 + gz.0, gx.1 + gy.1 + gz.1)
+}
+
+/// Whether a·N = 0 may hold somewhere on the covered part of the pixel
+/// ([`dot_range_box`], widened by 1e-6). Weaker than [`may_cross`] inside
+/// the disk, but it also decides pixels on the rim.
+#[inline]
+fn may_cross_box(a: Vec3, sq: (f64, f64, f64, f64)) -> bool {
+    let (lo, hi) = dot_range_box(a, sq);
     let slack = 1e-6;
-    gx.start() + gy.start() + gz.start() <= slack && gx.end() + gy.end() + gz.end() >= -slack
+    lo <= slack && hi >= -slack
+}
+
+/// How far below (above) 0 a·N may reach over a pixel that the diffuse
+/// pass still treats as lit (dark): the error that allows in D̄.
+const CLIP_SLACK: f64 = 1e-9;
+
+/// Whether max(0, a·N) over the covered part of the pixel may take both
+/// signs of a·N by more than [`CLIP_SLACK`] ([`dot_range_box`]). If not,
+/// D̄ = max(0, m·a) to within CLIP_SLACK: where a·N ≥ −ε everywhere,
+/// max(0, a·N) − a·N lies in [0, ε] pointwise, so its mean lies within ε
+/// of m·a and of max(0, m·a) (both at most the mean of max(0, a·N)); where
+/// a·N ≤ ε, both are within [0, ε]. A terminator that only touches the
+/// covered part, as the rim does when L = V, needs no nodes.
+#[inline]
+fn may_clip_box(a: Vec3, sq: (f64, f64, f64, f64)) -> bool {
+    let (lo, hi) = dot_range_box(a, sq);
+    // (A NaN counts as "may clip".)
+    !(lo >= -CLIP_SLACK || hi <= CLIP_SLACK)
 }
 
 /// One row of the diffuse pass: max(0, m·L). `lm` is L as the stored m
@@ -1305,7 +1330,7 @@ fn diffuse_bands<'a>(
                     for_each_set(flag, |k| {
                         let (i, v) = (a + k, &mut row[a + k - i0]);
                         let sq = square(i, j, w, h);
-                        if !may_cross_box(l, sq) {
+                        if !may_clip_box(l, sq) {
                             return;
                         }
                         // The clipped second-order rule where its bound is
