@@ -915,11 +915,17 @@ fn geometry_pass(
                     corners.swap(0, 1);
                 }
                 let [top, bottom] = corners;
-                for i in left.0..left.1 {
-                    let p = span.start + i;
-                    if deep[p] != NEEDS_NODES {
-                        continue;
+                // The node pixels, found eight flags at a time (they lie
+                // in the ring near the rim, a few in a row).
+                let flags = span.start + left.0..span.start + left.1;
+                let mut next = left.0;
+                while next < left.1 {
+                    let i = left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
+                    if i >= left.1 {
+                        break;
                     }
+                    next = i + 1;
+                    let p = span.start + i;
                     let rim = cols.far2[i] + fy2 >= 1.0;
                     let deep_stencil =
                         rows_ok && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
@@ -1381,6 +1387,27 @@ fn for_each_set(flag: &[u8], mut f: impl FnMut(usize)) {
             f(k);
         }
     }
+}
+
+/// The first index k ≥ `from` with `flag[k] & mask != 0`, or `flag.len()`
+/// if there is none, passing over eight bytes at a time.
+#[inline]
+fn next_marked(flag: &[u8], from: usize, mask: u8) -> usize {
+    let spread = u64::from_le_bytes([mask; 8]);
+    let mut k = from;
+    while let Some(word) = flag.get(k..k + 8) {
+        let hit = u64::from_le_bytes(word.try_into().expect("eight bytes")) & spread;
+        if hit != 0 {
+            return k + (hit.trailing_zeros() / 8) as usize;
+        }
+        k += 8;
+    }
+    k + flag
+        .get(k..)
+        .unwrap_or_default()
+        .iter()
+        .position(|&b| b & mask != 0)
+        .unwrap_or(flag.len().saturating_sub(k))
 }
 
 /// A pixel's width and height in the image plane.
@@ -2205,6 +2232,31 @@ mod tests {
                     assert_eq!(row, want, "w {w} from {from} to {to}");
                     assert_eq!(bytes, want_bytes, "w {w} from {from} to {to}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn next_marked_finds_every_marked_byte_in_order() {
+        for len in [0, 1, 7, 8, 9, 16, 23, 64, 65] {
+            for seed in 0..20u32 {
+                let flag: Vec<u8> = (0..len)
+                    .map(|k| (((k as u32 * 2_654_435_761) ^ (seed * 40_503)) >> 7) as u8 % 5 % 3)
+                    .collect();
+                let want: Vec<usize> = (0..len).filter(|&k| flag[k] == 2).collect();
+                let mut got = Vec::new();
+                let mut from = 0;
+                loop {
+                    let k = next_marked(&flag, from, 2);
+                    assert!(k <= len);
+                    if k == len {
+                        break;
+                    }
+                    got.push(k);
+                    from = k + 1;
+                }
+                assert_eq!(got, want, "len {len} seed {seed}: {flag:?}");
+                assert_eq!(next_marked(&flag, len, 2), len);
             }
         }
     }
