@@ -133,6 +133,9 @@ impl SpecularKey {
 struct Geometry {
     key: Option<GeometryKey>,
     cov: Vec<f32>,
+    /// m_x and m_y on the rim only (outside `inner`): inside, they are the
+    /// pixel centre's x and y exactly, which the passes take from the
+    /// columns instead, and the buffers hold whatever was left there.
     mx: Vec<f32>,
     my: Vec<f32>,
     mz: Vec<f32>,
@@ -144,7 +147,7 @@ struct Geometry {
     /// nor read (their values there are whatever was left).
     rows: Vec<(usize, usize)>,
     /// Per row, the columns whose squares lie inside the disk
-    /// ([`Columns::interior`]): c = 1 exactly there.
+    /// ([`Columns::interior`]): c = 1 exactly there, and m = (x_c, y_c, z̄).
     inner: Vec<(usize, usize)>,
 }
 
@@ -735,7 +738,8 @@ fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
 const NEEDS_NODES: u8 = 2;
 
 /// One row of the geometry pass over the covered columns i0..i1, all but
-/// the node pixels: c, m and the stencil flag from the smooth rule; `flag`
+/// the node pixels: c, m_z and the stencil flag from the smooth rule (m_x
+/// and m_y are not stored there, see [`Geometry`]); `flag`
 /// gets [`NEEDS_NODES`] where the pixel needs nodes instead (1 where the
 /// stencil is inside, else 0). The stencil is inside over the columns
 /// `deep` (a run within i0..i1, see [`Columns::deep`]). Columns outside
@@ -746,10 +750,9 @@ const NEEDS_NODES: u8 = 2;
     "x86_64+sse4.1",
 ))]
 fn geometry_row(
-    xc: &[f32],
-    (yc, tol): (f32, f32),
+    tol: f32,
     (zbar, err): (&[f32], &[f32]),
-    (cov, mx, my, mz): (&mut [f32], &mut [f32], &mut [f32], &mut [f32]),
+    (cov, mz): (&mut [f32], &mut [f32]),
     flag: &mut [u8],
     (i0, i1): (usize, usize),
     (d0, d1): (usize, usize),
@@ -759,17 +762,13 @@ fn geometry_row(
             continue;
         }
         let w = range.len();
-        let (cov, mx, my, mz, flag) = (
+        let (cov, mz, flag) = (
             &mut cov[range.clone()],
-            &mut mx[range.clone()],
-            &mut my[range.clone()],
             &mut mz[range.clone()],
             &mut flag[range.clone()],
         );
-        let (xc, zbar, err) = (&xc[range.clone()], &zbar[range.clone()], &err[range]);
+        let (zbar, err) = (&zbar[range.clone()], &err[range]);
         cov.fill(1.0);
-        my.fill(yc);
-        mx.copy_from_slice(&xc[..w]);
         mz.copy_from_slice(&zbar[..w]);
         if !deep {
             flag.fill(NEEDS_NODES);
@@ -888,22 +887,15 @@ fn geometry_pass(
                 stencil_row(grid, gw, rr, val, err);
                 let span = (j - j0) * w..(j - j0 + 1) * w;
                 let rows_ok = j >= HALO && j + HALO < h;
-                let yc = y_edge(j as f64 + 0.5, h) as f32;
                 let deep_run = if rows_ok {
                     cols.deep(sy2, left)
                 } else {
                     (left.0, left.0)
                 };
                 geometry_row(
-                    &cols.xc,
-                    (yc, tol),
+                    tol,
                     (val, err),
-                    (
-                        &mut cov[span.clone()],
-                        &mut mx[span.clone()],
-                        &mut my[span.clone()],
-                        &mut mz[span.clone()],
-                    ),
+                    (&mut cov[span.clone()], &mut mz[span.clone()]),
                     &mut deep[span.clone()],
                     left,
                     deep_run,
@@ -945,17 +937,14 @@ fn geometry_pass(
                         samples += 4;
                         let m: [f64; 4] =
                             std::array::from_fn(|k| ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area);
-                        (cov[p], mx[p], my[p], mz[p]) = if rim {
-                            (
-                                m[0].clamp(0.0, 1.0) as f32,
-                                m[1] as f32,
-                                m[2] as f32,
-                                m[3] as f32,
-                            )
+                        if rim {
+                            (cov[p], mx[p], my[p]) =
+                                (m[0].clamp(0.0, 1.0) as f32, m[1] as f32, m[2] as f32);
                         } else {
                             // x and y average to the centre's exactly.
-                            (1.0, cols.xc[i], yc, m[3] as f32)
-                        };
+                            cov[p] = 1.0;
+                        }
+                        mz[p] = m[3] as f32;
                         continue;
                     }
                     // Nodes: of the covered part for a rim pixel, of the whole
@@ -976,17 +965,20 @@ fn geometry_pass(
                     }
                     // Off the rim, x and y average to the centre's exactly
                     // (the diffuse pass relies on it, see `Columns::interior`).
-                    (cov[p], mx[p], my[p], mz[p]) = if rim {
-                        (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32, a[3] as f32)
+                    if rim {
+                        (cov[p], mx[p], my[p]) = (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32);
                     } else {
-                        (1.0, cols.xc[i], yc, a[3] as f32)
-                    };
+                        cov[p] = 1.0;
+                    }
+                    mz[p] = a[3] as f32;
                 }
-                // The right half: the left's mirror image.
+                // The right half: the left's mirror image (m_x and m_y on
+                // the rim only).
                 let right = (left.1, run.1);
+                let rim_right = (left.1.max(inner[j - j0].1), run.1);
                 mirror_right(&mut cov[span.clone()], right, 0);
-                mirror_right(&mut mx[span.clone()], right, 1 << 31);
-                mirror_right(&mut my[span.clone()], right, 0);
+                mirror_right(&mut mx[span.clone()], rim_right, 1 << 31);
+                mirror_right(&mut my[span.clone()], rim_right, 0);
                 mirror_right(&mut mz[span.clone()], right, 0);
                 mirror_right_bytes(&mut deep[span.clone()], right);
             }
@@ -1010,24 +1002,30 @@ fn geometry_pass(
 /// The node pixels (i, j) of a square image's top-left quarter that the
 /// geometry pass left to their transposes (j, i) (see [`geometry_pass`]),
 /// and their mirror images in the top right. `cols` is filled for the
-/// image's width. Off the rim only z̄ is copied: there c = 1 and m's x and
-/// y are the centre's exactly, as [`Columns::interior`] relies on (the rim
-/// test is symmetric to the last bit, so a rim pixel's transpose is a rim
-/// pixel that took the closed form or nodes).
+/// image's width. Off the rim only z̄ is copied: there c = 1, and m's x
+/// and y are the centre's and not stored (the rim test is symmetric to the
+/// last bit, so a rim pixel's transpose is a rim pixel that took the
+/// closed form or nodes).
 fn transpose_fix(g: &mut Geometry, w: usize, cols: &Columns, skipped: &[(usize, usize)]) {
     for &(i, j) in skipped {
         let (p, t) = (j * w + i, i * w + j);
         let rim = cols.far2[i] + row_extent(j, w).1 >= 1.0;
-        let (c, x, y, z) = if rim {
-            (g.cov[t], -g.my[t], -g.mx[t], g.mz[t])
+        let (c, z) = if rim {
+            (g.cov[t], g.mz[t])
         } else {
-            (1.0, cols.xc[i], y_edge(j as f64 + 0.5, w) as f32, g.mz[t])
+            (1.0, g.mz[t])
         };
-        (g.cov[p], g.mx[p], g.my[p], g.mz[p]) = (c, x, y, z);
-        // The right half's copy, unless the pixel is the middle column.
+        // The right half's copy too, unless the pixel is the middle column.
         let q = j * w + (w - 1 - i);
-        if q != p {
-            (g.cov[q], g.mx[q], g.my[q], g.mz[q]) = (c, -x, y, z);
+        for k in [p, q] {
+            (g.cov[k], g.mz[k]) = (c, z);
+        }
+        if rim {
+            let (x, y) = (-g.my[t], -g.mx[t]);
+            (g.mx[p], g.my[p]) = (x, y);
+            if q != p {
+                (g.mx[q], g.my[q]) = (-x, y);
+            }
         }
     }
 }
@@ -2288,7 +2286,14 @@ mod tests {
     /// or outside. At sizes odd and even.
     #[test]
     fn passes_read_only_what_they_write() {
-        for (w, h) in [(160, 140), (97, 61), (64, 200), (121, 77)] {
+        for (w, h) in [
+            (160, 140),
+            (97, 61),
+            (64, 200),
+            (121, 77),
+            (128, 128),
+            (255, 255),
+        ] {
             let settings = RenderSettings::new(w, h);
             let mut frame = Frame::empty();
             frame.prepare(&scene(), &settings);
@@ -2335,11 +2340,12 @@ mod tests {
         }
     }
 
-    /// What the diffuse pass assumes off the rim (`diffuse_row_interior`):
-    /// c = 1 and m's x and y are the pixel centre's, to the bit, in both
-    /// halves of the row (the right one is mirrored), also where nodes
-    /// gave z̄ (at a tolerance of 1e-13 the closed form's rounding is too
-    /// large for it).
+    /// What the passes assume off the rim (`diffuse_row_interior`, the
+    /// recombination): c = 1, to the bit, in both halves of the row (the
+    /// right one is mirrored), also where nodes gave z̄ (at a tolerance of
+    /// 1e-13 the closed form's rounding is too large for it); m's x and y,
+    /// not stored there, are the centre's (checked against the closed form
+    /// in `every_pixel_holds_its_own_moments_in_every_quarter`).
     #[test]
     fn off_the_rim_the_mean_normal_holds_the_centre() {
         for (w, h, tol) in [
@@ -2366,13 +2372,10 @@ mod tests {
                 // for the mirrored rows too.
                 assert_eq!(g.inner[js], (e0, e1), "{w}×{h} row {js}");
                 assert_eq!(g.inner[h - 1 - js], (e0, e1), "{w}×{h} row {}", h - 1 - js);
-                let yc = y_edge(js as f64 + 0.5, h) as f32;
                 for i in e0..e1 {
                     let p = js * w + i;
                     let at = format!("{w}×{h} ({i},{js})");
                     assert_eq!(g.cov[p], 1.0, "{at}");
-                    assert_eq!(g.mx[p].to_bits(), cols.xc[i].to_bits(), "{at}");
-                    assert_eq!(g.my[p].to_bits(), yc.to_bits(), "{at}");
                 }
                 interior += e1 - e0;
             }
@@ -2714,7 +2717,15 @@ mod tests {
                             / area
                     });
                     let p = at + i;
-                    let stored = [g.cov[p], g.mx[p], sy * g.my[p], g.mz[p]];
+                    // Inside, m's x and y are the centre's (not stored).
+                    let (e0, e1) = g.inner[j];
+                    let (mx, my) = if (e0..e1).contains(&i) {
+                        let (cx, cy) = (x_edge(i as f64 + 0.5, w), y_edge(j as f64 + 0.5, h));
+                        (cx as f32, cy as f32)
+                    } else {
+                        (g.mx[p], sy * g.my[p])
+                    };
+                    let stored = [g.cov[p], mx, my, g.mz[p]];
                     for k in 0..4 {
                         let err = (f64::from(stored[k]) - exact[k]).abs();
                         worst = worst.max(err);
