@@ -365,55 +365,58 @@ fn blinn_phong_aa() {
     );
 }
 
-/// Where the terminator cuts a wide lobe (the gated specular term jumps
-/// there by up to (N·H)^n ≈ 0.56^n, above 1/255 for n ≤ 9 only, so the
-/// families above would not see a wrong gate at n = 10), aa keeps its own
-/// error bound, the default 1e-5, in every pixel, not just 1/255.
-#[test]
-fn aa_keeps_its_tolerance_where_the_terminator_cuts_a_wide_lobe() {
+/// Asserts that aa keeps its own error bound, the default 1e-5 (not just
+/// 1/255), in every pixel of each named scene, against the reference.
+fn assert_aa_within_its_own_bound(cases: Vec<(String, Scene)>) {
     let settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
     let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
     let mut failures = Vec::new();
-    for model in [Model::Phong, Model::BlinnPhong] {
-        for n in [10.0, 20.0] {
-            let scene = white_scene(model, 0.0, 0.0, 1.0, n, Vec3::ONE.normalize());
-            let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
-            assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{model} n={n}");
-            let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
-            let line = describe(&format!("{model} n={n}"), &st, bound);
-            eprintln!("{line}");
-            if st.over_bound > 0 {
-                failures.push(line);
-            }
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-/// Where the terminator runs along the rim or close to it (L = V, where
-/// N·L = z only touches 0 on the silhouette and rim pixels need no nodes;
-/// L one degree and a hundredth of a degree off V, where a thin dark sliver
-/// does cut them; and the grazing light), Lambert's aa keeps its own bound,
-/// the default 1e-5, in every pixel.
-#[test]
-fn aa_keeps_its_tolerance_where_the_terminator_hugs_the_rim() {
-    let settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
-    let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
-    let mut failures = Vec::new();
-    for deg in [0.0f32, 0.01, 1.0, 89.0] {
-        let (s, c) = deg.to_radians().sin_cos();
-        let dir = Vec3::new(s * 0.6, s * 0.8, c);
-        let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir);
+    for (name, scene) in cases {
         let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
-        assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{deg}°");
+        assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{name}");
         let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
-        let line = describe(&format!("lambert, L {deg}° off V"), &st, bound);
+        let line = describe(&name, &st, bound);
         eprintln!("{line}");
         if st.over_bound > 0 {
             failures.push(line);
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Where the terminator cuts a wide lobe (the gated specular term jumps
+/// there by up to (N·H)^n ≈ 0.56^n, above 1/255 for n ≤ 9 only, so the
+/// families above would not see a wrong gate at n = 10), aa keeps its own
+/// error bound in every pixel.
+#[test]
+fn aa_keeps_its_tolerance_where_the_terminator_cuts_a_wide_lobe() {
+    let mut cases = Vec::new();
+    for model in [Model::Phong, Model::BlinnPhong] {
+        for n in [10.0, 20.0] {
+            let scene = white_scene(model, 0.0, 0.0, 1.0, n, Vec3::ONE.normalize());
+            cases.push((format!("{model} n={n}"), scene));
+        }
+    }
+    assert_aa_within_its_own_bound(cases);
+}
+
+/// Where the terminator runs along the rim or close to it (L = V, where
+/// N·L = z only touches 0 on the silhouette and rim pixels need no nodes;
+/// L one degree and a hundredth of a degree off V, where a thin dark sliver
+/// does cut them; and the grazing light), Lambert's aa keeps its own bound
+/// in every pixel.
+#[test]
+fn aa_keeps_its_tolerance_where_the_terminator_hugs_the_rim() {
+    let cases = [0.0f32, 0.01, 1.0, 89.0]
+        .into_iter()
+        .map(|deg| {
+            let (s, c) = deg.to_radians().sin_cos();
+            let dir = Vec3::new(s * 0.6, s * 0.8, c);
+            let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir);
+            (format!("lambert, L {deg}° off V"), scene)
+        })
+        .collect();
+    assert_aa_within_its_own_bound(cases);
 }
 
 #[test]

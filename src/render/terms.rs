@@ -2104,6 +2104,16 @@ mod tests {
     use super::*;
     use crate::shade::Light;
 
+    /// The terms after one render of [`scene`] at these settings.
+    fn rendered(settings: &RenderSettings) -> Terms {
+        let mut frame = Frame::empty();
+        frame.prepare(&scene(), settings);
+        let mut terms = Terms::default();
+        let mut film = Film::new(settings.width, settings.height);
+        terms.render(&frame, true, &mut film);
+        terms
+    }
+
     fn scene() -> Scene {
         let mut s = Scene {
             model: Model::BlinnPhong,
@@ -2357,11 +2367,7 @@ mod tests {
         ] {
             let mut settings = RenderSettings::new(w, h);
             settings.tolerance = tol;
-            let mut frame = Frame::empty();
-            frame.prepare(&scene(), &settings);
-            let mut terms = Terms::default();
-            let mut film = Film::new(w, h);
-            terms.render(&frame, true, &mut film);
+            let terms = rendered(&settings);
             let g = &terms.geometry;
             let mut cols = Columns::default();
             cols.fill(w);
@@ -2694,12 +2700,7 @@ mod tests {
     #[test]
     fn every_pixel_holds_its_own_moments_in_every_quarter() {
         for (w, h) in [(256, 256), (333, 333), (512, 512), (160, 140)] {
-            let settings = RenderSettings::new(w, h);
-            let mut frame = Frame::empty();
-            frame.prepare(&scene(), &settings);
-            let mut terms = Terms::default();
-            let mut film = Film::new(w, h);
-            terms.render(&frame, true, &mut film);
+            let terms = rendered(&RenderSettings::new(w, h));
             let g = &terms.geometry;
             let tol = f64::from(g.key.expect("rendered").tol);
             let (mut worst, mut transposed) = (0.0f64, 0);
