@@ -963,8 +963,8 @@ fn geometry_pass(
                     } else {
                         uncrossed_pixel_nodes(bare, sq, &mut emit);
                     }
-                    // Off the rim, x and y average to the centre's exactly
-                    // (the diffuse pass relies on it, see `Columns::interior`).
+                    // Off the rim c = 1, and x and y average to the centre's
+                    // exactly (not stored, see `Geometry`).
                     if rim {
                         (cov[p], mx[p], my[p]) = (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32);
                     } else {
