@@ -2249,7 +2249,12 @@ mod tests {
         for len in [0, 1, 7, 8, 9, 16, 23, 64, 65] {
             for seed in 0..20u32 {
                 let flag: Vec<u8> = (0..len)
-                    .map(|k| (((k as u32 * 2_654_435_761) ^ (seed * 40_503)) >> 7) as u8 % 5 % 3)
+                    .map(|k| {
+                        (((k as u32).wrapping_mul(2_654_435_761) ^ seed.wrapping_mul(40_503)) >> 7)
+                            as u8
+                            % 5
+                            % 3
+                    })
                     .collect();
                 let want: Vec<usize> = (0..len).filter(|&k| flag[k] == 2).collect();
                 let mut got = Vec::new();
