@@ -712,12 +712,12 @@ impl Columns {
     }
 }
 
-/// The same for a row: (least y², largest y², largest y² widened by two).
-fn row_extent(j: usize, h: usize) -> (f64, f64, f64) {
+/// The same for a row: (least y², largest y²).
+fn row_extent(j: usize, h: usize) -> (f64, f64) {
     let ph = y_edge(0.0, h) - y_edge(1.0, h);
     let cy = y_edge(j as f64 + 0.5, h);
     let (near, far) = ((cy.abs() - 0.5 * ph).max(0.0), cy.abs() + 0.5 * ph);
-    (near * near, far * far, (far + 2.0 * ph) * (far + 2.0 * ph))
+    (near * near, far * far)
 }
 
 /// y² paired with [`Columns::stencil_x2`] for row j.
@@ -872,7 +872,7 @@ fn geometry_pass(
             let mut samples = (rows * gw) as u64;
             let mut hard = 0u64;
             for j in j0..j1 {
-                let (ny2, fy2, _) = row_extent(j, h);
+                let (ny2, fy2) = row_extent(j, h);
                 let sy2 = stencil_y2(j, h);
                 // The left half's run and its mirror; computed: the left.
                 let (i0, i1) = cols.covered(ny2);
@@ -1787,7 +1787,7 @@ impl SpecPass<'_> {
                     let cy = y_edge(j as f64 + 0.5, h);
                     let rr = j - j0 + HALO;
                     stencil_row(grid, gw, rr, val, err);
-                    let (ny2, fy2, _) = row_extent(j, h);
+                    let (ny2, fy2) = row_extent(j, h);
                     // The band's columns that the row covers: nothing outside
                     // them is read, so nothing is written there.
                     let (i0, i1) = geo.rows[j];
