@@ -155,10 +155,12 @@ pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32]
         let up = ul[k] - 2.0 * u1[k] + ur[k];
         let down = dl[k] - 2.0 * d1[k] + dr[k];
         let mixed = up - 2.0 * d2x + down;
-        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed / 576.0;
+        // (Constant reciprocals, not divisions: a division per pixel
+        // would bound the loop's throughput.)
+        let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed * (1.0 / 576.0);
         // The average of a non-negative function is non-negative; the
         // difference terms can undershoot by rounding next to a dark region.
-        value[k] = (f + (d2x + d2y) / 24.0 + h4).max(0.0);
+        value[k] = (f + (d2x + d2y) * (1.0 / 24.0) + h4).max(0.0);
         err[k] = err[k].max(h4.abs());
     }
 }

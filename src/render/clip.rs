@@ -41,10 +41,16 @@ pub(crate) fn clipped_diffuse(
     }
     let z_min = (1.0 - far2).sqrt();
     let z0 = (1.0 - cx * cx - cy * cy).sqrt();
-    // z's derivatives at the centre.
-    let (zx, zy) = (-cx / z0, -cy / z0);
-    let z3 = z0 * z0 * z0;
-    let (zxx, zxy, zyy) = (-(1.0 - cy * cy) / z3, -cx * cy / z3, -(1.0 - cx * cx) / z3);
+    // z's derivatives at the centre (by one reciprocal: the divisions
+    // were most of the rule's latency).
+    let iz0 = 1.0 / z0;
+    let iz3 = iz0 * iz0 * iz0;
+    let (zx, zy) = (-cx * iz0, -cy * iz0);
+    let (zxx, zxy, zyy) = (
+        -(1.0 - cy * cy) * iz3,
+        -cx * cy * iz3,
+        -(1.0 - cx * cx) * iz3,
+    );
     let (a, b, c) = (l.x, l.y, l.z);
     let g0 = a * cx + b * cy + c * z0;
     let (gx, gy) = (a + c * zx, b + c * zy);
@@ -58,7 +64,7 @@ pub(crate) fn clipped_diffuse(
     let rest = c.abs() * 0.5 * far2.sqrt() * rho2 * rho / z_min5;
     // Q's largest value over the square: z's Hessian at the centre has
     // eigenvalues −1/z0 and −1/z0³.
-    let delta = 0.5 * c.abs() * rho2 / z3;
+    let delta = 0.5 * c.abs() * rho2 * iz3;
     let strip = 4.0 * rho * delta * delta / (grad * area);
     let bound = rest + strip;
     if !bound.is_finite() {
@@ -97,8 +103,8 @@ pub(crate) fn clipped_diffuse(
         myy += (ya * ya + ya * yb + yb * yb) * cr;
         mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
     }
-    let (m0, mx, my) = (m0 / 2.0, mx / 6.0, my / 6.0);
-    let (mxx, myy, mxy) = (mxx / 12.0, myy / 12.0, mxy / 24.0);
+    let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
+    let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
     let integral =
         g0 * m0 + gx * mx + gy * my + 0.5 * c * (zxx * mxx + 2.0 * zxy * mxy + zyy * myy);
     Some(((integral / area).max(0.0), bound))

@@ -84,6 +84,9 @@ impl TerminatorMask {
         // the rows within reach + 2 of the sample's own covers it (with
         // room for rounding).
         let cols = f64::from(reach) + 1.5;
+        // Image point to pixel units by multiplications, not divisions:
+        // the margins above dwarf the extra rounding.
+        let (x0, y0, ipw, iph) = (x_edge(0.0, w), y_edge(0.0, h), 1.0 / pw, 1.0 / ph);
         let (mut s, mut c) = (0.0f64, 0.0f64);
         for k in 0..=steps {
             if k % 32 == 0 {
@@ -93,8 +96,8 @@ impl TerminatorMask {
             }
             let p = c * u + s * v;
             (s, c) = (s * cd + c * sd, c * cd - s * sd);
-            let x = (p.x - x_edge(0.0, w)) / pw;
-            let y = (y_edge(0.0, h) - p.y) / ph;
+            let x = (p.x - x0) * ipw;
+            let y = (y0 - p.y) * iph;
             let j = (y.floor().max(0.0) as usize).min(h - 1);
             let c0 = ((x - cols).floor().max(0.0) as usize).min(w - 1) / BLOCK;
             let c1 = ((x + cols).floor().max(0.0) as usize).min(w - 1) / BLOCK;
