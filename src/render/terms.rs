@@ -51,7 +51,7 @@ use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, lobe_bounds};
 use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
-use super::view::{x_edge, y_edge};
+use super::view::{EXTENT, x_edge, y_edge};
 use crate::shade::{
     HalfVector, Model, blinn_phong_by, int_exponent, near_suffices, phong_by, pow_1m_int,
 };
@@ -339,14 +339,47 @@ impl Terms {
                 self.spare = Geometry::default();
             }
         }
+        self.lights
+            .resize_with(frame.lights.len(), LightTerms::default);
         if self.geometry.key != Some(gkey) {
+            // One light's terminator mask, if its passes are to run, is
+            // built on one thread while the geometry pass starts on the
+            // other: it needs no geometry, and alone it would keep the
+            // other thread idle.
+            let mask = match (&frame.lights[..], &mut self.lights[..]) {
+                (
+                    [
+                        light @ FrameLight {
+                            kind: FrameLightKind::Directional { l, .. },
+                            ..
+                        },
+                    ],
+                    [terms],
+                ) => {
+                    let d_key = DiffuseKey {
+                        geometry: gkey,
+                        l: *l,
+                    };
+                    let s_key = SpecularKey::new(frame, light, gkey, nl);
+                    let need_d = light.diffuse && terms.d_key != Some(d_key);
+                    let need_s = light.specular && terms.s_key != Some(s_key);
+                    (need_d || need_s).then_some((&mut terms.mask, *l))
+                }
+                _ => None,
+            };
             let bare = self.bare.as_ref().expect("prepared above");
-            geometry_pass(bare, gkey.tol, &mut self.geometry, &self.scratch, &counters);
+            let (geometry, scratch) = (&mut self.geometry, &self.scratch);
+            rayon::join(
+                || geometry_pass(bare, gkey.tol, geometry, scratch, &counters),
+                || {
+                    if let Some((mask, l)) = mask {
+                        mask.build(l, (w, h), MASK_REACH);
+                    }
+                },
+            );
             self.geometry.key = Some(gkey);
             passes.geometry = true;
         }
-        self.lights
-            .resize_with(frame.lights.len(), LightTerms::default);
         if let ([light], [terms]) = (&frame.lights[..], &mut self.lights[..]) {
             // One light, the common case: its passes and the recombination
             // a band at a time in one parallel loop, so that a band's
@@ -368,6 +401,7 @@ impl Terms {
                 tol,
             };
             if need_d || need_s {
+                // (Already built if the geometry pass ran.)
                 terms.mask.build(l, (w, h), MASK_REACH);
             }
             if need_s {
@@ -631,11 +665,16 @@ struct Columns {
     stencil_x2: [Vec<f64>; 3],
     /// `far2` in f32.
     far2_f32: Vec<f32>,
+    /// The first column whose centre has x ≥ 0.
+    mid: usize,
+    /// The pixel's width.
+    pw: f64,
 }
 
 impl Columns {
     fn fill(&mut self, w: usize) {
         let pw = pixel_size(w, 1).0;
+        self.pw = pw;
         self.xc.clear();
         self.near2.clear();
         self.far2.clear();
@@ -656,19 +695,86 @@ impl Columns {
             self.stencil_x2[1].push(cx * cx);
             self.stencil_x2[2].push((cx.abs() + pw).powi(2));
         }
+        self.mid = self.xc.partition_point(|&x| x < 0.0);
     }
+
+    /// The column of the left half whose centre is at distance `d` from
+    /// the image's centre line, as a real number (pixel i's centre is at
+    /// |x| = EXTENT − pw·(i + ½)): the starting guess of the searches
+    /// below, which do not rely on its being right.
+    fn column_at(&self, d: f64) -> usize {
+        let i = ((EXTENT - d) / self.pw - 0.5).ceil();
+        if i.is_finite() && i > 0.0 {
+            (i as usize).min(self.mid)
+        } else if i > 0.0 {
+            self.mid
+        } else {
+            0
+        }
+    }
+}
+
+/// The first k in 0..n where `pred(k)` fails, for a `pred` that holds on
+/// a prefix of 0..n and nowhere after it (as `partition_point` finds it),
+/// searched outward from `guess`: two tests of `pred` when the guess is the
+/// answer, O(log |answer − guess|) otherwise.
+#[inline]
+fn partition_point_from(n: usize, guess: usize, pred: impl Fn(usize) -> bool) -> usize {
+    // The answer lies in lo..=hi.
+    let (mut lo, mut hi) = (0, n);
+    let g = guess.min(n);
+    if g < n && pred(g) {
+        lo = g + 1;
+        let mut step = 1;
+        while lo + step - 1 < n {
+            let probe = lo + step - 1;
+            if !pred(probe) {
+                hi = probe;
+                break;
+            }
+            lo = probe + 1;
+            step *= 2;
+        }
+    } else {
+        hi = g;
+        let mut step = 1;
+        while hi > 0 {
+            let probe = hi.saturating_sub(step);
+            if pred(probe) {
+                lo = probe + 1;
+                break;
+            }
+            hi = probe;
+            step *= 2;
+        }
+    }
+    while lo < hi {
+        let m = lo + (hi - lo) / 2;
+        if pred(m) {
+            lo = m + 1;
+        } else {
+            hi = m;
+        }
+    }
+    lo
 }
 
 impl Columns {
     /// The columns of a row whose squares reach into the disk, for the
     /// row's least y² `ny2`: those with near2 + ny2 < 1, the pixels the
     /// geometry pass does not set to 0. near2 falls to the centre column
-    /// and rises after it, so they are one run, found by bisection.
+    /// and rises after it, so they are one run, found from where the disk's
+    /// chord ends.
     fn covered(&self, ny2: f64) -> (usize, usize) {
         let outside = |&v: &f64| v + ny2 >= 1.0;
-        let mid = self.xc.partition_point(|&x| x < 0.0);
-        let i0 = self.near2[..mid].partition_point(outside);
-        let i1 = mid + self.near2[mid..].partition_point(|v| !outside(v));
+        let mid = self.mid;
+        // near = EXTENT − pw·(i + 1) on the left < the half chord.
+        let half = (1.0 - ny2).max(0.0).sqrt();
+        let g0 = self.column_at(half + 0.5 * self.pw);
+        let near2 = &self.near2;
+        let i0 = partition_point_from(mid, g0, |i| outside(&near2[i]));
+        let g1 = (near2.len() - i0).saturating_sub(mid);
+        let i1 = mid + partition_point_from(near2.len() - mid, g1, |k| !outside(&near2[mid + k]));
         (i0, i1.max(i0))
     }
 }
@@ -677,37 +783,47 @@ impl Columns {
     /// The columns of the run `left` (in the image's left half) whose
     /// stencils lie inside the disk, for the row's stencil y² `sy2`: one
     /// run ending where `left` does, since the stencil's x² falls toward
-    /// the centre column. The same test as [`stencil_inside`], found by
-    /// bisection.
+    /// the centre column. The same test as [`stencil_inside`], searched
+    /// from where the stencil's binding centre leaves the disk.
     fn deep(&self, sy2: [f64; 3], (a, b): (usize, usize)) -> (usize, usize) {
-        let at = |i: usize| stencil_inside(self.stencil_x2.each_ref().map(|v| v[i]), sy2);
-        let (mut lo, mut hi) = (a, b);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if at(mid) {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
+        if a >= b {
+            return (a, b);
         }
-        (lo, b)
+        let at = |i: usize| stencil_inside(self.stencil_x2.each_ref().map(|v| v[i]), sy2);
+        // Centre k of the stencil lies |x| + reach_k from the centre line.
+        let pw = self.pw;
+        let reach = [2.0 * pw, 0.0, pw];
+        let guess = (0..3)
+            .map(|k| self.column_at((1.0 - sy2[k]).max(0.0).sqrt() - reach[k]))
+            .max()
+            .unwrap_or(a)
+            .clamp(a, b);
+        (
+            a + partition_point_from(b - a, guess - a, |k| !at(a + k)),
+            b,
+        )
     }
 }
 
 impl Columns {
     /// The columns of the covered run `(i0, i1)` whose squares lie wholly
     /// inside the disk, for the row's largest y² `fy2`: the geometry pass's
-    /// test for a rim pixel, negated, found by bisection (far2 falls to the
-    /// centre column and rises after it). There c = 1 and m = (x_c, y_c, z̄)
-    /// exactly, the pixel centre's x and y.
+    /// test for a rim pixel, negated, searched from where the disk's chord
+    /// ends (far2 falls to the centre column and rises after it). There
+    /// c = 1 and m = (x_c, y_c, z̄) exactly, the pixel centre's x and y.
     fn interior(&self, fy2: f64, (i0, i1): (usize, usize)) -> (usize, usize) {
         if i0 >= i1 {
             return (i0, i0);
         }
-        let mid = self.xc.partition_point(|&x| x < 0.0).clamp(i0, i1);
+        let mid = self.mid.clamp(i0, i1);
         let rim = |&v: &f64| v + fy2 >= 1.0;
-        let e0 = i0 + self.far2[i0..mid].partition_point(rim);
-        let e1 = mid + self.far2[mid..i1].partition_point(|v| !rim(v));
+        // far = EXTENT − pw·i on the left < the half chord.
+        let half = (1.0 - fy2).max(0.0).sqrt();
+        let g0 = self.column_at(half - 0.5 * self.pw).max(i0) - i0;
+        let far2 = &self.far2;
+        let e0 = i0 + partition_point_from(mid - i0, g0, |k| rim(&far2[i0 + k]));
+        let g1 = (far2.len() - e0).saturating_sub(mid);
+        let e1 = mid + partition_point_from(i1 - mid, g1, |k| !rim(&far2[mid + k]));
         (e0, e1.max(e0))
     }
 }
@@ -2270,6 +2386,65 @@ mod tests {
                 }
                 assert_eq!(got, want, "len {len} seed {seed}: {flag:?}");
                 assert_eq!(next_marked(&flag, len, 2), len);
+            }
+        }
+    }
+
+    #[test]
+    fn a_search_from_a_guess_finds_the_bisection_s_answer() {
+        for n in 0..40 {
+            for answer in 0..=n {
+                for guess in 0..=n + 3 {
+                    let calls = std::cell::Cell::new(0);
+                    let got = partition_point_from(n, guess, |k| {
+                        assert!(k < n, "n {n}: tested {k}");
+                        calls.set(calls.get() + 1);
+                        k < answer
+                    });
+                    assert_eq!(got, answer, "n {n} guess {guess}");
+                    if guess == answer {
+                        assert!(calls.get() <= 2, "n {n} at {answer}: {} tests", calls.get());
+                    }
+                }
+            }
+        }
+    }
+
+    /// The row runs of [`Columns`], found from their guesses, against
+    /// plain bisections of the same tests over every row of a range of
+    /// sizes (and rows off the disk).
+    #[test]
+    fn column_runs_are_the_plain_search_s() {
+        for w in [1, 2, 3, 4, 5, 17, 64, 333, 512, 1024, 4001] {
+            let mut cols = Columns::default();
+            cols.fill(w);
+            let mid = cols.xc.partition_point(|&x| x < 0.0);
+            assert_eq!(cols.mid, mid, "{w}");
+            for h in [w, w / 2 + 1, 3 * w + 1] {
+                for j in 0..h {
+                    let (ny2, fy2) = row_extent(j, h);
+                    let outside = |&v: &f64| v + ny2 >= 1.0;
+                    let i0 = cols.near2[..mid].partition_point(outside);
+                    let i1 = mid + cols.near2[mid..].partition_point(|v| !outside(v));
+                    let covered = (i0, i1.max(i0));
+                    assert_eq!(cols.covered(ny2), covered, "{w}×{h} row {j}");
+                    let (e0, e1) = if i0 < i1 {
+                        let m = mid.clamp(i0, i1);
+                        let rim = |&v: &f64| v + fy2 >= 1.0;
+                        let e0 = i0 + cols.far2[i0..m].partition_point(rim);
+                        let e1 = m + cols.far2[m..i1].partition_point(|v| !rim(v));
+                        (e0, e1.max(e0))
+                    } else {
+                        (i0, i0)
+                    };
+                    assert_eq!(cols.interior(fy2, covered), (e0, e1), "{w}×{h} row {j}");
+                    let sy2 = stencil_y2(j, h);
+                    let left = (i0, (w - i0).min(w.div_ceil(2)).max(i0));
+                    let inside =
+                        |i: usize| stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
+                    let deep = left.0 + (left.0..left.1).take_while(|&i| !inside(i)).count();
+                    assert_eq!(cols.deep(sy2, left), (deep, left.1), "{w}×{h} row {j}");
+                }
             }
         }
     }
