@@ -1999,7 +1999,13 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 /// many as `out` holds) from c, D̄ and S̄. The buffers `d` and `s` hold the
 /// rows from `origin` on (0 for whole buffers, j0 for a band's own).
 /// `only`: rewrite just these columns, the film holding the rest already.
-/// Returns the pixels written.
+/// Returns the pixels written. Dispatched on the processor's features
+/// once a band; what it calls is inlined into it.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
 fn recombine_band_one(
     frame: &Frame,
     geo: &Geometry,
@@ -2041,6 +2047,7 @@ fn recombine_band_one(
 /// channels straight from c, D̄ and S̄ into the film, with no channel-major
 /// staging. The sums are formed in the same order, so the bits are the
 /// same.
+#[inline(always)]
 fn recombine_one(
     frame: &Frame,
     fl: &FrameLight,
@@ -2089,11 +2096,7 @@ fn recombine_one(
 /// plus ks ⊙ S̄ if `s` is not empty (each as long as `out` otherwise);
 /// `cov` empty: c = 1 (the interior: bg + (A − bg), the same bits as
 /// reading a 1, without reading it).
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx2+fma",
-    "x86_64+avx2+fma",
-    "x86_64+sse4.1",
-))]
+#[inline(always)]
 fn recombine_run(
     (bg, a): ([f32; 3], [f32; 3]),
     (kd, ks): ([f32; 3], [f32; 3]),
