@@ -246,8 +246,6 @@ struct Scratch {
     flag: Vec<u8>,
     /// The x of a band's pixel centres (see [`centre_row_x`]).
     xs: Vec<f32>,
-    /// Scratch of [`pow_1m_int`].
-    pow: Vec<f32>,
     /// The closed-form corner values of a band's current row, at its top
     /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
     corners: [CornerRow; 2],
@@ -1629,8 +1627,7 @@ fn spec_factor(
 /// on this path), so the smooth-pixel rule holds for a pixel on either side
 /// whose stencil reaches over it; [`spec_pixels`] gates each pixel. `near`:
 /// take the lobe by `pow_1m_near` (see `SpecPass::near`); `int`: an
-/// integer exponent that [`pow_1m_int`] takes, which then takes the power
-/// (`d0` its scratch).
+/// integer exponent that [`pow_1m_int`] takes, which then takes the power.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1641,7 +1638,7 @@ fn spec_row(
     hv: &HalfVector,
     shininess: f32,
     (xs, y): (&[f32], f32),
-    (out, d0): (&mut [f32], &mut Vec<f32>),
+    out: &mut [f32],
 ) {
     if let Some(k) = int {
         // d = 1 − cos α (1 off the disk: a factor of 0), then the power.
@@ -1660,7 +1657,7 @@ fn spec_row(
                 out,
             ),
         }
-        pow_1m_int(out, d0, k);
+        pow_1m_int(out, k);
         return;
     }
     by_lobe!(model, near, |lobe| {
@@ -1865,7 +1862,6 @@ impl SpecPass<'_> {
                     flag,
                     cols,
                     xs,
-                    pow,
                     ..
                 } = &mut *s;
                 grid.resize(rows * gw, 0.0);
@@ -1883,7 +1879,7 @@ impl SpecPass<'_> {
                         let (a, b) = lobe.row_centres(y, (x0, pw, gw)).unwrap_or((0, gw));
                         let (xs, y) = (&xs[a..b], y as f32);
                         let lobe_by = (model, near, int);
-                        spec_row(lobe_by, &hv, n, (xs, y), (&mut row[a..b], pow));
+                        spec_row(lobe_by, &hv, n, (xs, y), &mut row[a..b]);
                         (a, b)
                     } else {
                         (0, 0)
@@ -2249,16 +2245,17 @@ mod tests {
     }
 
     /// An integer exponent that `pow_1m_int` takes gives S̄ within its
-    /// absolute bound (1e-6) of the general power's: n and the next
-    /// float above it (not an integer, so the general power; the lobe
-    /// itself moves by less than 1e-7 between them) agree that closely in
-    /// every pixel, and differ somewhere, so the integer path was taken.
+    /// absolute bound (21u ≈ 1.3e-6; 1.8e-7 seen) of the general power's:
+    /// n and the next float above it (not an integer, so the general
+    /// power; the lobe itself moves by less than 1e-7 between them) agree
+    /// that closely in every pixel, and differ somewhere, so the integer
+    /// path was taken.
     #[test]
     fn integer_exponents_agree_with_the_general_power() {
         let (w, h) = (160, 144);
         let settings = RenderSettings::new(w, h);
         for model in [Model::BlinnPhong, Model::Phong] {
-            for n in [8.0f32, 10.0, 32.0, 48.0, 64.0] {
+            for n in [8.0f32, 10.0, 32.0, 48.0, 64.0, 100.0] {
                 assert!(int_exponent(n).is_some(), "{n}");
                 assert!(int_exponent(n.next_up()).is_none(), "{n}");
                 let render = |n: f32| {
@@ -2284,7 +2281,7 @@ mod tests {
                         }
                     }
                 }
-                assert!(worst <= 1e-6, "{model} n {n}: {worst:e}");
+                assert!(worst <= 1.3e-6, "{model} n {n}: {worst:e}");
                 assert!(
                     worst > 0.0,
                     "{model} n {n}: the same bits, so the same path"

@@ -152,8 +152,9 @@ pub fn near_suffices(n: f64, cull: f64) -> bool {
 
 /// Exponents [`pow_1m_int()`] takes: integers n ≥ 1 whose binary
 /// exponentiation needs at most this many steps (squarings plus
-/// multiplications); 32 takes five, 64 six, 10 four, 100 eight.
-pub const INT_MAX_STEPS: u32 = 6;
+/// multiplications); 32 takes five, 64 six, 10 four, 100 eight, 1000
+/// fourteen.
+pub const INT_MAX_STEPS: u32 = 8;
 
 /// The integer n if [`pow_1m_int()`] takes it (see [`INT_MAX_STEPS`]).
 #[must_use]
@@ -167,46 +168,67 @@ pub fn int_exponent(n: f32) -> Option<u32> {
 }
 
 /// (1 − d)^n in place over a slice, for an integer n ≥ 1: `values` holds d
-/// on entry (d ≥ 1 gives 0, as in [`pow_1m()`]) and the power on return;
-/// `d0` is scratch (kept by the caller, so a warm call does not allocate).
+/// on entry (d ≥ 1 gives 0, as in [`pow_1m()`]) and the power on return.
 ///
 /// Binary exponentiation on δ = 1 − c rather than on c: squaring c is
 /// δ ← δ·(2 − δ), multiplying by c₀ = 1 − d is δ ← δ + d·(1 − δ). Both maps
 /// have a relative condition ≤ 1 and only positive terms, so δ keeps the
 /// relative precision of d (near the peak, where δ is tiny, every digit,
 /// as `pow_1m` keeps them), and 1 − δ at the end is within
-/// u·(2·squarings + 3·multiplications + 1) ≤ 16u ≈ 9.5e-7 (u = 2⁻²⁴) of
-/// the exact power of the given d. Relative precision is lost only in the
-/// far tail, where the value is below that absolute error.
+/// u·(2·squarings + 3·multiplications + 1) ≤ 21u ≈ 1.3e-6 (u = 2⁻²⁴; the
+/// most is n = 31's four and four) of the exact power of the given d.
+/// Relative precision is lost only in the far tail, where the value is
+/// below that absolute error.
 ///
-/// No logarithm, exponential or division: for n = 32 five passes of two
-/// operations, against about forty for `pow_1m`. One pass per step over
-/// the whole slice, so each is a plain loop the compiler vectorises.
+/// No logarithm, exponential or division: for n = 100 eight steps of two
+/// operations, against about forty operations for `pow_1m`. The values
+/// are taken [`POW_LANES`] at a time with every step in registers, so the
+/// steps cost no loads or stores and each is a few vector operations.
 #[inline(always)]
-pub fn pow_1m_int(values: &mut [f32], d0: &mut Vec<f32>, n: u32) {
-    for v in values.iter_mut() {
-        *v = v.clamp(0.0, 1.0);
-    }
+pub fn pow_1m_int(values: &mut [f32], n: u32) {
     if n == 0 {
         values.fill(1.0);
         return;
     }
     let top = 31 - n.leading_zeros();
-    if n.count_ones() > 1 {
-        d0.clear();
-        d0.extend_from_slice(values);
+    let mut chunks = values.chunks_exact_mut(POW_LANES);
+    for chunk in &mut chunks {
+        let chunk: &mut [f32; POW_LANES] = chunk.try_into().expect("POW_LANES values");
+        pow_1m_int_lanes(chunk, n, top);
+    }
+    let rest = chunks.into_remainder();
+    if !rest.is_empty() {
+        // Padded with d = 1 (a power of 0), which no lane shares.
+        let mut lanes = [1.0; POW_LANES];
+        lanes[..rest.len()].copy_from_slice(rest);
+        pow_1m_int_lanes(&mut lanes, n, top);
+        rest.copy_from_slice(&lanes[..rest.len()]);
+    }
+}
+
+/// Values [`pow_1m_int`] takes at a time: enough to fill the widest
+/// vectors twice over, few enough to stay in registers for every step.
+const POW_LANES: usize = 32;
+
+/// [`pow_1m_int`] on one block of lanes, every step in registers.
+#[inline(always)]
+fn pow_1m_int_lanes(v: &mut [f32; POW_LANES], n: u32, top: u32) {
+    let mut d = [0.0f32; POW_LANES];
+    for (d, v) in d.iter_mut().zip(v.iter_mut()) {
+        *v = v.clamp(0.0, 1.0);
+        *d = *v;
     }
     for bit in (0..top).rev() {
-        for v in values.iter_mut() {
+        for v in v.iter_mut() {
             *v *= 2.0 - *v;
         }
         if (n >> bit) & 1 == 1 {
-            for (v, &d) in values.iter_mut().zip(d0.iter()) {
+            for (v, &d) in v.iter_mut().zip(&d) {
                 *v += d * (1.0 - *v);
             }
         }
     }
-    for v in values.iter_mut() {
+    for v in v.iter_mut() {
         *v = 1.0 - *v;
     }
 }
@@ -291,16 +313,16 @@ mod tests {
     fn pow_1m_int_matches_f64_within_its_absolute_bound() {
         let taken: Vec<u32> = (1..=200).filter_map(|n| int_exponent(n as f32)).collect();
         assert!(taken.contains(&32) && taken.contains(&64) && taken.contains(&10));
-        assert!(!taken.contains(&100), "100 takes eight steps");
+        assert!(taken.contains(&100) && taken.contains(&31) && taken.contains(&128));
+        assert!(!taken.contains(&255), "255 takes fourteen steps");
         for bad in [0.0, 0.5, 32.5, -4.0, f32::NAN, f32::INFINITY, 8192.0] {
             assert_eq!(int_exponent(bad), None, "{bad}");
         }
-        let mut d0 = Vec::new();
         for &n in &taken {
             // The documented bound: u·(2·squarings + 3·multiplications + 1).
             let (squarings, multiplications) = (31 - n.leading_zeros(), n.count_ones() - 1);
             let bound = f64::from(2 * squarings + 3 * multiplications + 1) * 2f64.powi(-24);
-            assert!(bound <= 16.0 * 2f64.powi(-24), "n {n}");
+            assert!(bound <= 21.0 * 2f64.powi(-24), "n {n}");
             let ds: Vec<f32> = (0..=20_000)
                 .map(|i| {
                     let t = f64::from(i) / 20_000.0;
@@ -309,7 +331,7 @@ mod tests {
                 })
                 .collect();
             let mut v = ds.clone();
-            pow_1m_int(&mut v, &mut d0, n);
+            pow_1m_int(&mut v, n);
             let mut worst = 0.0f64;
             for (&d, &got) in ds.iter().zip(&v) {
                 let exact = (1.0 - f64::from(d).min(1.0)).powi(n as i32);
@@ -327,7 +349,7 @@ mod tests {
             assert!(worst > 0.0, "n {n}: the test reached no rounding at all");
         }
         let mut v = vec![0.0, 1.0, 2.0, 0.5];
-        pow_1m_int(&mut v, &mut d0, 3);
+        pow_1m_int(&mut v, 3);
         assert_eq!(v, [1.0, 0.0, 0.0, 0.125], "the peak is 1, cos ≤ 0 gives 0");
     }
 
