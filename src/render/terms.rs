@@ -2100,6 +2100,22 @@ fn recombine_run(
     out: &mut [[f32; 3]],
 ) {
     let ab = [a[0] - bg[0], a[1] - bg[1], a[2] - bg[2]];
+    let grey = |c: [f32; 3]| c[0].to_bits() == c[1].to_bits() && c[1].to_bits() == c[2].to_bits();
+    if grey(bg) && grey(ab) && grey(kd) && grey(ks) {
+        // Every channel the same sum of the same values: one channel,
+        // written three times (the same bits, a third of the arithmetic
+        // and no shuffles of three channels into one).
+        let base = |c: f32| bg[0] + c * ab[0];
+        if cov.is_empty() {
+            let one = base(1.0);
+            recombine_grey(|_| one, (kd[0], ks[0]), (d, s), out);
+        } else {
+            let n = out.len().min(cov.len());
+            let (out, cov) = (&mut out[..n], &cov[..n]);
+            recombine_grey(|k| base(cov[k]), (kd[0], ks[0]), (d, s), out);
+        }
+        return;
+    }
     let base = |c: f32| [bg[0] + c * ab[0], bg[1] + c * ab[1], bg[2] + c * ab[2]];
     if cov.is_empty() {
         let one = base(1.0);
@@ -2146,6 +2162,44 @@ fn recombine_loops(
         (false, false) => {
             for k in 0..n {
                 out[k] = base(k);
+            }
+        }
+    }
+}
+
+/// [`recombine_loops`] where every channel of the base colour and of kd
+/// and ks is the same: one channel's sum, written to all three.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn recombine_grey(
+    base: impl Fn(usize) -> f32,
+    (kd, ks): (f32, f32),
+    (d, s): (&[f32], &[f32]),
+    out: &mut [[f32; 3]],
+) {
+    let n = out.len();
+    match (d.len() >= n, s.len() >= n) {
+        (true, true) => {
+            let (d, s) = (&d[..n], &s[..n]);
+            for k in 0..n {
+                out[k] = [(base(k) + kd * d[k]) + ks * s[k]; 3];
+            }
+        }
+        (true, false) => {
+            let d = &d[..n];
+            for k in 0..n {
+                out[k] = [base(k) + kd * d[k]; 3];
+            }
+        }
+        (false, true) => {
+            let s = &s[..n];
+            for k in 0..n {
+                out[k] = [base(k) + ks * s[k]; 3];
+            }
+        }
+        (false, false) => {
+            for k in 0..n {
+                out[k] = [base(k); 3];
             }
         }
     }
@@ -2296,15 +2350,28 @@ mod tests {
     fn one_light_recombination_equals_the_general_one() {
         let (w, h) = (150, 130);
         let settings = RenderSettings::new(w, h);
-        for (kd, ks) in [(0.5, 0.4), (0.0, 0.4), (0.5, 0.0)] {
+        let cases = [(0.5, 0.4), (0.0, 0.4), (0.5, 0.0)];
+        // A coloured background, and a grey one under the white light
+        // (the recombination's one-channel path).
+        for ((kd, ks), bg) in cases
+            .into_iter()
+            .flat_map(|c| [(c, Vec3::new(0.1, 0.2, 0.3)), (c, Vec3::splat(0.2))])
+        {
             let mut sc = scene();
             sc.lights.truncate(1);
-            sc.background = Vec3::new(0.1, 0.2, 0.3);
+            sc.background = bg;
             sc.material.kd = kd;
             sc.material.ks = ks;
             let mut frame = Frame::empty();
             frame.prepare(&sc, &settings);
             assert!(covers(&frame));
+            let grey = |c: [f32; 3]| c[0] == c[1] && c[1] == c[2];
+            let fl = &frame.lights[0];
+            assert_eq!(
+                grey(frame.background) && grey(frame.ambient) && grey(fl.kd) && grey(fl.ks),
+                bg.x == bg.y,
+                "kd {kd} ks {ks} bg {bg}: the path meant"
+            );
             let mut terms = Terms::default();
             let mut film = Film::new(w, h);
             terms.render(&frame, true, &mut film);
@@ -2329,7 +2396,7 @@ mod tests {
                     &mut general[i0..i1],
                 );
                 for (i, &g) in (i0..i1).zip(&general[i0..i1]) {
-                    assert_eq!(film.get(i, j), g, "kd {kd} ks {ks} ({i},{j})");
+                    assert_eq!(film.get(i, j), g, "kd {kd} ks {ks} bg {bg} ({i},{j})");
                     nonzero += usize::from(g != frame.background);
                 }
             }
