@@ -2128,78 +2128,71 @@ fn recombine_run(
 }
 
 /// [`recombine_run`]'s loops, with the pixel's base colour from `base`.
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn recombine_loops(
     base: impl Fn(usize) -> [f32; 3],
     (kd, ks): ([f32; 3], [f32; 3]),
-    (d, s): (&[f32], &[f32]),
+    ds: (&[f32], &[f32]),
     out: &mut [[f32; 3]],
 ) {
-    let n = out.len();
-    match (d.len() >= n, s.len() >= n) {
-        (true, true) => {
-            let (d, s) = (&d[..n], &s[..n]);
-            for k in 0..n {
-                let b = base(k);
-                out[k] = std::array::from_fn(|q| (b[q] + kd[q] * d[k]) + ks[q] * s[k]);
-            }
-        }
-        (true, false) => {
-            let d = &d[..n];
-            for k in 0..n {
-                let b = base(k);
-                out[k] = std::array::from_fn(|q| b[q] + kd[q] * d[k]);
-            }
-        }
-        (false, true) => {
-            let s = &s[..n];
-            for k in 0..n {
-                let b = base(k);
-                out[k] = std::array::from_fn(|q| b[q] + ks[q] * s[k]);
-            }
-        }
-        (false, false) => {
-            for k in 0..n {
-                out[k] = base(k);
-            }
-        }
-    }
+    for_each_pixel(ds, out, |k, d, s| {
+        let b = base(k);
+        std::array::from_fn(|q| add_terms(b[q], (kd[q], ks[q]), (d, s)))
+    });
 }
 
 /// [`recombine_loops`] where every channel of the base colour and of kd
 /// and ks is the same: one channel's sum, written to all three.
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn recombine_grey(
     base: impl Fn(usize) -> f32,
-    (kd, ks): (f32, f32),
+    kds: (f32, f32),
+    ds: (&[f32], &[f32]),
+    out: &mut [[f32; 3]],
+) {
+    for_each_pixel(ds, out, |k, d, s| [add_terms(base(k), kds, (d, s)); 3]);
+}
+
+/// (b + kd·D̄) + ks·S̄ in that order, each term only if it is there.
+#[inline(always)]
+fn add_terms(b: f32, (kd, ks): (f32, f32), (d, s): (Option<f32>, Option<f32>)) -> f32 {
+    let v = d.map_or(b, |d| b + kd * d);
+    s.map_or(v, |s| v + ks * s)
+}
+
+/// `out[k] = px(k, D̄, S̄)` for every pixel, D̄ and S̄ given where their
+/// buffers cover `out` (`None` where they are empty): one loop for each
+/// of the four cases, so that none branches and each vectorises.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn for_each_pixel(
     (d, s): (&[f32], &[f32]),
     out: &mut [[f32; 3]],
+    px: impl Fn(usize, Option<f32>, Option<f32>) -> [f32; 3],
 ) {
     let n = out.len();
     match (d.len() >= n, s.len() >= n) {
         (true, true) => {
             let (d, s) = (&d[..n], &s[..n]);
             for k in 0..n {
-                out[k] = [(base(k) + kd * d[k]) + ks * s[k]; 3];
+                out[k] = px(k, Some(d[k]), Some(s[k]));
             }
         }
         (true, false) => {
             let d = &d[..n];
             for k in 0..n {
-                out[k] = [base(k) + kd * d[k]; 3];
+                out[k] = px(k, Some(d[k]), None);
             }
         }
         (false, true) => {
             let s = &s[..n];
             for k in 0..n {
-                out[k] = [base(k) + ks * s[k]; 3];
+                out[k] = px(k, None, Some(s[k]));
             }
         }
         (false, false) => {
             for k in 0..n {
-                out[k] = [base(k); 3];
+                out[k] = px(k, None, None);
             }
         }
     }
