@@ -14,7 +14,7 @@
 //!   error ≤ 5e-6 for n from 1 to 10⁷ wherever the value is ≥ 1e-7 (the
 //!   rounding of n·ln(1 − d) to f32 dominates: e^(ulp·|x|)).
 //! - `pow_1m_int` for integer n of up to [`INT_MAX_STEPS`] steps: absolute
-//!   error ≤ 16u ≈ 9.5e-7, and relative precision near the peak.
+//!   error ≤ 21u ≈ 1.3e-6, and relative precision near the peak.
 
 /// 1.5 · 2²³: adding and subtracting it rounds an f32 of magnitude < 2²² to
 /// the nearest integer, and leaves that integer in the low mantissa bits.
