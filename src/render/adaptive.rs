@@ -155,8 +155,7 @@ pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32]
         let up = ul[k] - 2.0 * u1[k] + ur[k];
         let down = dl[k] - 2.0 * d1[k] + dr[k];
         let mixed = up - 2.0 * d2x + down;
-        // (Constant reciprocals, not divisions: a division per pixel
-        // would bound the loop's throughput.)
+        // (Multiplications by constant reciprocals, not divisions.)
         let h4 = -(17.0 / 5760.0) * (d4x + d4y) + mixed * (1.0 / 576.0);
         // The average of a non-negative function is non-negative; the
         // difference terms can undershoot by rounding next to a dark region.

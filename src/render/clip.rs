@@ -41,8 +41,7 @@ pub(crate) fn clipped_diffuse(
     }
     let z_min = (1.0 - far2).sqrt();
     let z0 = (1.0 - cx * cx - cy * cy).sqrt();
-    // z's derivatives at the centre (by one reciprocal: the divisions
-    // were most of the rule's latency).
+    // z's derivatives at the centre (one reciprocal for five divisions).
     let iz0 = 1.0 / z0;
     let iz3 = iz0 * iz0 * iz0;
     let (zx, zy) = (-cx * iz0, -cy * iz0);

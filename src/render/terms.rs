@@ -696,9 +696,9 @@ impl Columns {
         self.mid = self.xc.partition_point(|&x| x < 0.0);
     }
 
-    /// The column of the left half whose centre is at distance `d` from
-    /// the image's centre line, as a real number (pixel i's centre is at
-    /// |x| = EXTENT − pw·(i + ½)): the starting guess of the searches
+    /// The first column whose centre lies within `d` of the image's centre
+    /// line (pixel i's centre is at |x| = EXTENT − pw·(i + ½) in the left
+    /// half), clamped to 0..=mid: the starting guess of the searches
     /// below, which do not rely on its being right.
     fn column_at(&self, d: f64) -> usize {
         let i = ((EXTENT - d) / self.pw - 0.5).ceil();
