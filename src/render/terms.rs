@@ -180,6 +180,34 @@ struct LightTerms {
     mask: TerminatorMask,
 }
 
+impl LightTerms {
+    /// Whether the light's diffuse and specular buffers must be computed
+    /// anew for these keys.
+    fn needs(&self, light: &FrameLight, d_key: DiffuseKey, s_key: SpecularKey) -> (bool, bool) {
+        (
+            light.diffuse && self.d_key != Some(d_key),
+            light.specular && self.s_key != Some(s_key),
+        )
+    }
+}
+
+/// A light's direction and the keys of its diffuse and specular buffers.
+fn light_keys(
+    frame: &Frame,
+    light: &FrameLight,
+    geometry: GeometryKey,
+    nl: f32,
+) -> (Vec3, DiffuseKey, SpecularKey) {
+    let FrameLightKind::Directional { l, .. } = light.kind else {
+        unreachable!("`covers` admits directional lights only")
+    };
+    (
+        l,
+        DiffuseKey { geometry, l },
+        SpecularKey::new(frame, light, geometry, nl),
+    )
+}
+
 /// Which passes the last render ran: for tests and benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TermPasses {
@@ -345,23 +373,10 @@ impl Terms {
             // other: it needs no geometry, and alone it would keep the
             // other thread idle.
             let mask = match (&frame.lights[..], &mut self.lights[..]) {
-                (
-                    [
-                        light @ FrameLight {
-                            kind: FrameLightKind::Directional { l, .. },
-                            ..
-                        },
-                    ],
-                    [terms],
-                ) => {
-                    let d_key = DiffuseKey {
-                        geometry: gkey,
-                        l: *l,
-                    };
-                    let s_key = SpecularKey::new(frame, light, gkey, nl);
-                    let need_d = light.diffuse && terms.d_key != Some(d_key);
-                    let need_s = light.specular && terms.s_key != Some(s_key);
-                    (need_d || need_s).then_some((&mut terms.mask, *l))
+                ([light], [terms]) => {
+                    let (l, d_key, s_key) = light_keys(frame, light, gkey, nl);
+                    let (need_d, need_s) = terms.needs(light, d_key, s_key);
+                    (need_d || need_s).then_some((&mut terms.mask, l))
                 }
                 _ => None,
             };
@@ -383,15 +398,10 @@ impl Terms {
             // a band at a time in one parallel loop, so that a band's
             // buffers are still in the cache when they are recombined and
             // the threads meet once, not three times.
-            let FrameLightKind::Directional { l, .. } = light.kind else {
-                unreachable!("`covers` admits directional lights only")
-            };
             let (d_frame, s_frame) = &self.sub[0];
-            let d_key = DiffuseKey { geometry: gkey, l };
-            let need_d = light.diffuse && terms.d_key != Some(d_key);
-            let s_key = SpecularKey::new(frame, light, gkey, nl);
+            let (l, d_key, s_key) = light_keys(frame, light, gkey, nl);
+            let (need_d, need_s) = terms.needs(light, d_key, s_key);
             let tol = s_key.tol;
-            let need_s = light.specular && terms.s_key != Some(s_key);
             let spec = SpecPass {
                 frame: s_frame,
                 model: frame.model,
@@ -491,48 +501,40 @@ impl Terms {
             return (counters.samples.into_inner(), counters.hard.into_inner());
         }
         for (li, light) in frame.lights.iter().enumerate() {
-            let FrameLightKind::Directional { l, .. } = light.kind else {
-                unreachable!("`covers` admits directional lights only")
-            };
             let terms = &mut self.lights[li];
             let (d_frame, s_frame) = &self.sub[li];
-            if light.diffuse {
-                let key = DiffuseKey { geometry: gkey, l };
-                if terms.d_key != Some(key) {
-                    terms.d.resize(n, 0.0);
-                    terms.mask.build(l, (w, h), MASK_REACH);
-                    diffuse_pass(
-                        d_frame,
-                        (&self.geometry, &terms.mask),
-                        &mut terms.d,
-                        &self.scratch,
-                        &counters,
-                    );
-                    terms.d_key = Some(key);
-                    passes.diffuse += 1;
-                }
+            let (l, d_key, s_key) = light_keys(frame, light, gkey, nl);
+            let (need_d, need_s) = terms.needs(light, d_key, s_key);
+            if need_d {
+                terms.d.resize(n, 0.0);
+                terms.mask.build(l, (w, h), MASK_REACH);
+                diffuse_pass(
+                    d_frame,
+                    (&self.geometry, &terms.mask),
+                    &mut terms.d,
+                    &self.scratch,
+                    &counters,
+                );
+                terms.d_key = Some(d_key);
+                passes.diffuse += 1;
             }
-            if light.specular {
-                let key = SpecularKey::new(frame, light, gkey, nl);
-                let tol = key.tol;
-                if terms.s_key != Some(key) {
-                    terms.s.resize(n, 0.0);
-                    let spec = SpecPass {
-                        frame: s_frame,
-                        model: frame.model,
-                        shininess: frame.shininess,
-                        tol,
-                    };
-                    terms.mask.build(l, (w, h), MASK_REACH);
-                    spec.run(
-                        (&self.geometry, &terms.mask),
-                        (&mut terms.s, &mut terms.s_cols),
-                        &self.scratch,
-                        &counters,
-                    );
-                    terms.s_key = Some(key);
-                    passes.specular += 1;
-                }
+            if need_s {
+                terms.s.resize(n, 0.0);
+                let spec = SpecPass {
+                    frame: s_frame,
+                    model: frame.model,
+                    shininess: frame.shininess,
+                    tol: s_key.tol,
+                };
+                terms.mask.build(l, (w, h), MASK_REACH);
+                spec.run(
+                    (&self.geometry, &terms.mask),
+                    (&mut terms.s, &mut terms.s_cols),
+                    &self.scratch,
+                    &counters,
+                );
+                terms.s_key = Some(s_key);
+                passes.specular += 1;
             }
         }
         self.last = passes;
