@@ -32,85 +32,190 @@ pub(crate) fn clipped_diffuse(
     l: DVec3,
     (x0, x1, y0, y1): (f64, f64, f64, f64),
 ) -> Option<(f64, f64)> {
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (hx, hy) = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
-    let (fx, fy) = (cx.abs() + hx, cy.abs() + hy);
-    let far2 = fx * fx + fy * fy;
-    if !(far2 < 1.0 && hx > 0.0 && hy > 0.0) {
+    let c = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let h = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
+    if !(h.0 > 0.0 && h.1 > 0.0) {
         return None;
     }
-    let z_min = (1.0 - far2).sqrt();
-    let z0 = (1.0 - cx * cx - cy * cy).sqrt();
-    // z's derivatives at the centre (one reciprocal for five divisions).
-    let iz0 = 1.0 / z0;
-    let iz3 = iz0 * iz0 * iz0;
-    let (zx, zy) = (-cx * iz0, -cy * iz0);
-    let (zxx, zxy, zyy) = (
-        -(1.0 - cy * cy) * iz3,
-        -cx * cy * iz3,
-        -(1.0 - cx * cx) * iz3,
-    );
-    let (a, b, c) = (l.x, l.y, l.z);
-    let g0 = a * cx + b * cy + c * z0;
-    let (gx, gy) = (a + c * zx, b + c * zy);
+    let local = Local::at(l, c, h);
+    local
+        .bound
+        .is_finite()
+        .then(|| (local.value(l.z, h), local.bound))
+}
 
-    // The bound first: if it is not small, the caller uses nodes.
-    let rho2 = hx * hx + hy * hy;
-    let rho = rho2.sqrt();
-    let area = 4.0 * hx * hy;
-    let grad = (gx * gx + gy * gy).sqrt();
-    let z_min5 = z_min.powi(5);
-    let rest = c.abs() * 0.5 * far2.sqrt() * rho2 * rho / z_min5;
-    // Q's largest value over the square: z's Hessian at the centre has
-    // eigenvalues −1/z0 and −1/z0³.
-    let delta = 0.5 * c.abs() * rho2 * iz3;
-    let strip = 4.0 * rho * delta * delta / (grad * area);
-    let bound = rest + strip;
-    if !bound.is_finite() {
-        return None;
+/// The rule at one square, up to the clipping: ℓ's value and gradient at
+/// the centre, z's Hessian there, and the error bound (not finite where
+/// the square does not lie inside the disk).
+#[derive(Debug, Clone, Copy, Default)]
+struct Local {
+    g0: f64,
+    gx: f64,
+    gy: f64,
+    zxx: f64,
+    zxy: f64,
+    zyy: f64,
+    bound: f64,
+}
+
+impl Local {
+    /// About the centre `(cx, cy)` of a square with half sides `(hx, hy)`
+    /// (both > 0). Branch-free, so that a loop over squares vectorises.
+    #[inline(always)]
+    fn at(l: DVec3, (cx, cy): (f64, f64), (hx, hy): (f64, f64)) -> Self {
+        let (fx, fy) = (cx.abs() + hx, cy.abs() + hy);
+        let far2 = fx * fx + fy * fy;
+        // NaN or infinite (so the bound too) unless far2 < 1.
+        let z_min = (1.0 - far2).sqrt();
+        let z0 = (1.0 - cx * cx - cy * cy).sqrt();
+        // z's derivatives at the centre (one reciprocal for five divisions).
+        let iz0 = 1.0 / z0;
+        let iz3 = iz0 * iz0 * iz0;
+        let (zx, zy) = (-cx * iz0, -cy * iz0);
+        let (a, b, c) = (l.x, l.y, l.z);
+        let (gx, gy) = (a + c * zx, b + c * zy);
+        let rho2 = hx * hx + hy * hy;
+        let rho = rho2.sqrt();
+        let area = 4.0 * hx * hy;
+        let grad = (gx * gx + gy * gy).sqrt();
+        let z_min5 = z_min.powi(5);
+        let rest = c.abs() * 0.5 * far2.sqrt() * rho2 * rho / z_min5;
+        // Q's largest value over the square: z's Hessian at the centre has
+        // eigenvalues −1/z0 and −1/z0³.
+        let delta = 0.5 * c.abs() * rho2 * iz3;
+        let strip = 4.0 * rho * delta * delta / (grad * area);
+        Self {
+            g0: a * cx + b * cy + c * z0,
+            gx,
+            gy,
+            zxx: -(1.0 - cy * cy) * iz3,
+            zxy: -cx * cy * iz3,
+            zyy: -(1.0 - cx * cx) * iz3,
+            bound: rest + strip,
+        }
     }
 
-    // The square, counter-clockwise, in coordinates about the centre,
-    // clipped to ℓ ≥ 0 (Sutherland–Hodgman against one line).
-    let square = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)];
-    let lin = |(u, v): (f64, f64)| g0 + gx * u + gy * v;
-    let mut poly = [(0.0, 0.0); 5];
-    let mut n = 0;
-    for k in 0..4 {
-        let (p, q) = (square[k], square[(k + 1) % 4]);
-        let (lp, lq) = (lin(p), lin(q));
-        if lp >= 0.0 {
-            poly[n] = p;
-            n += 1;
+    /// (1/A)·∫ (ℓ + Q) over the square of half sides `(hx, hy)` clipped to
+    /// ℓ ≥ 0, floored at 0; `c` is L's z.
+    fn value(&self, c: f64, (hx, hy): (f64, f64)) -> f64 {
+        let Self { g0, gx, gy, .. } = *self;
+        // ℓ at the corners is g0 ± |gx|·hx ± |gy|·hy: of one sign at all
+        // four (most sub-squares of a split), the square is kept whole or
+        // dropped, and its moments are known.
+        let reach = gx.abs() * hx + gy.abs() * hy;
+        if g0 - reach >= 0.0 {
+            // ∫u² = A·hx²/3, ∫v² = A·hy²/3; ∫u, ∫v and ∫uv vanish.
+            let q = self.zxx * hx * hx + self.zyy * hy * hy;
+            return (g0 + 0.5 * c * q * (1.0 / 3.0)).max(0.0);
         }
-        if (lp >= 0.0) != (lq >= 0.0) {
-            let t = lp / (lp - lq);
-            poly[n] = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
-            n += 1;
+        if g0 + reach < 0.0 {
+            return 0.0;
         }
+        self.clipped_value(c, (hx, hy))
     }
-    // The polygon's moments up to the second order (Green's theorem).
-    let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for k in 0..n {
-        let (xa, ya) = poly[k];
-        let (xb, yb) = poly[(k + 1) % n];
-        let cr = xa * yb - xb * ya;
-        m0 += cr;
-        mx += (xa + xb) * cr;
-        my += (ya + yb) * cr;
-        mxx += (xa * xa + xa * xb + xb * xb) * cr;
-        myy += (ya * ya + ya * yb + yb * yb) * cr;
-        mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+
+    /// [`Local::value`] by clipping the square and integrating over the
+    /// polygon, whatever the signs at the corners.
+    fn clipped_value(&self, c: f64, (hx, hy): (f64, f64)) -> f64 {
+        let Self { g0, gx, gy, .. } = *self;
+        // The square, counter-clockwise, in coordinates about the centre,
+        // clipped to ℓ ≥ 0 (Sutherland–Hodgman against one line).
+        let square = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)];
+        let lin = |(u, v): (f64, f64)| g0 + gx * u + gy * v;
+        let mut poly = [(0.0, 0.0); 5];
+        let mut n = 0;
+        for k in 0..4 {
+            let (p, q) = (square[k], square[(k + 1) % 4]);
+            let (lp, lq) = (lin(p), lin(q));
+            if lp >= 0.0 {
+                poly[n] = p;
+                n += 1;
+            }
+            if (lp >= 0.0) != (lq >= 0.0) {
+                let t = lp / (lp - lq);
+                poly[n] = (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1));
+                n += 1;
+            }
+        }
+        // The polygon's moments up to the second order (Green's theorem).
+        let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for k in 0..n {
+            let (xa, ya) = poly[k];
+            let (xb, yb) = poly[if k + 1 == n { 0 } else { k + 1 }];
+            let cr = xa * yb - xb * ya;
+            m0 += cr;
+            mx += (xa + xb) * cr;
+            my += (ya + yb) * cr;
+            mxx += (xa * xa + xa * xb + xb * xb) * cr;
+            myy += (ya * ya + ya * yb + yb * yb) * cr;
+            mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+        }
+        let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
+        let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
+        let integral = g0 * m0
+            + gx * mx
+            + gy * my
+            + 0.5 * c * (self.zxx * mxx + 2.0 * self.zxy * mxy + self.zyy * myy);
+        let area = 4.0 * hx * hy;
+        (integral / area).max(0.0)
     }
-    let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
-    let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
-    let integral =
-        g0 * m0 + gx * mx + gy * my + 0.5 * c * (zxx * mxx + 2.0 * zxy * mxy + zyy * myy);
-    Some(((integral / area).max(0.0), bound))
 }
 
 /// The most sub-squares a side [`clipped_diffuse_within`] splits into.
 const MAX_SPLIT: usize = 4;
+
+/// The sub-squares of one split, side by side (structure of arrays): their
+/// centres and half sides, and [`Local::at`]'s fields for each.
+#[derive(Debug, Default)]
+struct Split {
+    cx: [f64; MAX_SPLIT * MAX_SPLIT],
+    cy: [f64; MAX_SPLIT * MAX_SPLIT],
+    hx: [f64; MAX_SPLIT * MAX_SPLIT],
+    hy: [f64; MAX_SPLIT * MAX_SPLIT],
+    g0: [f64; MAX_SPLIT * MAX_SPLIT],
+    gx: [f64; MAX_SPLIT * MAX_SPLIT],
+    gy: [f64; MAX_SPLIT * MAX_SPLIT],
+    zxx: [f64; MAX_SPLIT * MAX_SPLIT],
+    zxy: [f64; MAX_SPLIT * MAX_SPLIT],
+    zyy: [f64; MAX_SPLIT * MAX_SPLIT],
+    bound: [f64; MAX_SPLIT * MAX_SPLIT],
+}
+
+impl Split {
+    /// Sub-square `t`'s [`Local`].
+    fn local(&self, t: usize) -> Local {
+        Local {
+            g0: self.g0[t],
+            gx: self.gx[t],
+            gy: self.gy[t],
+            zxx: self.zxx[t],
+            zxy: self.zxy[t],
+            zyy: self.zyy[t],
+            bound: self.bound[t],
+        }
+    }
+}
+
+/// [`Local::at`] for the first `n` sub-squares of `split`, in one loop that
+/// vectorises (the square roots and divisions of several sub-squares at
+/// once, where one square alone waits on each in turn).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn split_locals(l: DVec3, split: &mut Split, n: usize) {
+    for t in 0..n.min(MAX_SPLIT * MAX_SPLIT) {
+        let local = Local::at(l, (split.cx[t], split.cy[t]), (split.hx[t], split.hy[t]));
+        split.g0[t] = local.g0;
+        split.gx[t] = local.gx;
+        split.gy[t] = local.gy;
+        split.zxx[t] = local.zxx;
+        split.zxy[t] = local.zxy;
+        split.zyy[t] = local.zyy;
+        split.bound[t] = local.bound;
+    }
+}
 
 /// The clipped rule within `budget`, if it can be had cheaply: on the
 /// square, or where that bound is too large (near the rim, where z's
@@ -135,27 +240,38 @@ pub(crate) fn clipped_diffuse_within(
     }
     let (x0, x1, y0, y1) = sq;
     let mut evaluations = 1;
+    let mut split = Split::default();
     for k in (guess as usize).max(2)..=(guess as usize + 1).min(MAX_SPLIT) {
         let at = |a: f64, b: f64, t: usize| a + (b - a) * t as f64 / k as f64;
-        let (mut sum, mut bounds) = (0.0, 0.0);
+        let n = k * k;
         for v in 0..k {
             for u in 0..k {
-                let sub = (
-                    at(x0, x1, u),
-                    at(x0, x1, u + 1),
-                    at(y0, y1, v),
-                    at(y0, y1, v + 1),
-                );
-                let (value, bound) = clipped_diffuse(l, sub)?;
-                sum += value;
-                bounds += bound;
+                let (xa, xb) = (at(x0, x1, u), at(x0, x1, u + 1));
+                let (ya, yb) = (at(y0, y1, v), at(y0, y1, v + 1));
+                let t = v * k + u;
+                (split.cx[t], split.cy[t]) = (0.5 * (xa + xb), 0.5 * (ya + yb));
+                (split.hx[t], split.hy[t]) = (0.5 * (xb - xa), 0.5 * (yb - ya));
+                if !(split.hx[t] > 0.0 && split.hy[t] > 0.0) {
+                    return None;
+                }
             }
         }
-        evaluations += k * k;
+        split_locals(l, &mut split, n);
+        let mut bounds = 0.0;
+        for &bound in &split.bound[..n] {
+            if !bound.is_finite() {
+                return None;
+            }
+            bounds += bound;
+        }
+        evaluations += n;
         // The mean of the sub-squares' values is off by at most the mean
         // of their bounds.
-        let n = (k * k) as f64;
+        let n = n as f64;
         if bounds / n <= budget {
+            let sum: f64 = (0..k * k)
+                .map(|t| split.local(t).value(l.z, (split.hx[t], split.hy[t])))
+                .sum();
             return Some((sum / n, evaluations));
         }
     }
@@ -338,6 +454,58 @@ mod tests {
             }
         }
         assert!(split > 50, "{split}");
+    }
+
+    #[test]
+    fn squares_of_one_sign_take_the_short_way_to_the_polygon_s_value() {
+        // Squares of many sizes and places under several lights: where ℓ
+        // has one sign at all four corners, the closed form for the whole
+        // square (or 0) agrees with clipping and integrating the polygon;
+        // elsewhere `value` is the polygon's, bit for bit.
+        let lights = [
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(0.8, 0.0, 0.05),
+            DVec3::new(-0.3, 0.9, -0.2),
+            DVec3::new(0.0, -1.0, 0.4),
+        ];
+        let (mut whole, mut dark, mut crossed) = (0, 0, 0);
+        for l in lights.map(DVec3::normalize) {
+            for size in [16usize, 64, 512, 4096] {
+                let h = 1.1 / size as f64;
+                for j in 0..40 {
+                    for i in 0..40 {
+                        let (cx, cy) = (-0.95 + 0.0475 * i as f64, -0.95 + 0.0475 * j as f64);
+                        let local = Local::at(l, (cx, cy), (h, 0.75 * h));
+                        if !local.bound.is_finite() {
+                            continue;
+                        }
+                        let (fast, slow) = (
+                            local.value(l.z, (h, 0.75 * h)),
+                            local.clipped_value(l.z, (h, 0.75 * h)),
+                        );
+                        let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                            .map(|(u, v)| local.g0 + local.gx * u * h + local.gy * v * 0.75 * h);
+                        if corners.iter().all(|&g| g >= 0.0) {
+                            whole += 1;
+                            assert!(
+                                (fast - slow).abs() <= 1e-15 * (1.0 + slow.abs()),
+                                "L {l} at ({cx}, {cy}), h {h}: {fast} vs {slow}"
+                            );
+                        } else if corners.iter().all(|&g| g < 0.0) {
+                            dark += 1;
+                            assert_eq!((fast, slow), (0.0, 0.0), "L {l} at ({cx}, {cy})");
+                        } else {
+                            crossed += 1;
+                            assert_eq!(fast.to_bits(), slow.to_bits(), "L {l} at ({cx}, {cy})");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            whole > 1000 && dark > 1000 && crossed > 10,
+            "{whole} {dark} {crossed}"
+        );
     }
 
     #[test]
