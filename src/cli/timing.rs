@@ -32,12 +32,15 @@ pub fn summarize(times: &[Duration]) -> Option<Summary> {
     })
 }
 
-/// Milliseconds with two decimals, more below 0.1 ms so that fast frames do
-/// not all print as `0.00`.
+/// Milliseconds to at least three significant digits (two decimals from
+/// 1 ms, three below), more below 0.1 ms so that fast frames do not all
+/// print as `0.00`.
 #[must_use]
 pub fn fmt_ms(ms: f64) -> String {
-    if ms >= 0.1 {
+    if ms >= 1.0 {
         format!("{ms:.2}")
+    } else if ms >= 0.1 {
+        format!("{ms:.3}")
     } else if ms >= 0.001 {
         format!("{ms:.4}")
     } else {
@@ -46,7 +49,7 @@ pub fn fmt_ms(ms: f64) -> String {
 }
 
 impl std::fmt::Display for Summary {
-    /// `median 0.41 ms, min 0.39 ms, max 0.53 ms over 500 frames`: the one
+    /// `median 0.412 ms, min 0.391 ms, max 0.530 ms over 500 frames`: the one
     /// line scripts parse, so "frames" stays plural even for one frame.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
@@ -73,7 +76,7 @@ mod tests {
         let s = summarize(&ms(&[53, 39, 41])).unwrap();
         assert_eq!(
             s.to_string(),
-            "median 0.41 ms, min 0.39 ms, max 0.53 ms over 3 frames"
+            "median 0.410 ms, min 0.390 ms, max 0.530 ms over 3 frames"
         );
         let s = summarize(&ms(&[4, 1, 3, 2])).unwrap();
         assert!((s.median_ms - 0.025).abs() < 1e-12, "{s:?}");
@@ -84,6 +87,8 @@ mod tests {
     #[test]
     fn small_times_keep_digits() {
         assert_eq!(fmt_ms(123.456), "123.46");
+        assert_eq!(fmt_ms(1.7149), "1.71");
+        assert_eq!(fmt_ms(0.5123), "0.512");
         assert_eq!(fmt_ms(0.0123), "0.0123");
         assert_eq!(fmt_ms(0.0000123), "0.000012");
     }
