@@ -136,6 +136,34 @@ pub(crate) const STENCIL_HALO: usize = 2;
     "x86_64+sse4.1",
 ))]
 pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
+    smooth_rule::<false>(g, (gw, rr), value, err);
+}
+
+/// [`smooth_rule_row`] for a first field: `err[k] = |h⁴ term|` (the old
+/// `err` is not read, so it need not be zeroed first).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+pub(crate) fn smooth_rule_row_first(
+    g: &[f32],
+    gw: usize,
+    rr: usize,
+    value: &mut [f32],
+    err: &mut [f32],
+) {
+    smooth_rule::<true>(g, (gw, rr), value, err);
+}
+
+/// The body of [`smooth_rule_row`] (`FIRST`: of [`smooth_rule_row_first`]).
+#[inline(always)]
+fn smooth_rule<const FIRST: bool>(
+    g: &[f32],
+    (gw, rr): (usize, usize),
+    value: &mut [f32],
+    err: &mut [f32],
+) {
     const H: usize = STENCIL_HALO;
     if gw < 2 * H + 1 {
         return;
@@ -160,7 +188,11 @@ pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32]
         // The average of a non-negative function is non-negative; the
         // difference terms can undershoot by rounding next to a dark region.
         value[k] = (f + (d2x + d2y) * (1.0 / 24.0) + h4).max(0.0);
-        err[k] = err[k].max(h4.abs());
+        err[k] = if FIRST {
+            h4.abs()
+        } else {
+            err[k].max(h4.abs())
+        };
     }
 }
 

@@ -43,7 +43,7 @@
 //! general path in `renderer`.
 
 use super::adaptive::{
-    Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row, uncrossed_pixel_nodes,
+    Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row_first, uncrossed_pixel_nodes,
 };
 use super::clip::clipped_diffuse_within;
 use super::film::Film;
@@ -628,13 +628,15 @@ fn near2(cx: f64, cy: f64, hx: f64, hy: f64) -> f64 {
 /// stencil does not fit).
 fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
     let (value, err) = (&mut value[..gw], &mut err[..gw]);
-    err.fill(f32::INFINITY);
-    value.fill(0.0);
     if gw < 2 * HALO + 1 {
+        err.fill(f32::INFINITY);
+        value.fill(0.0);
         return;
     }
-    err[HALO..gw - HALO].fill(0.0);
-    smooth_rule_row(g, gw, rr, value, err);
+    for k in (0..HALO).chain(gw - HALO..gw) {
+        (value[k], err[k]) = (0.0, f32::INFINITY);
+    }
+    smooth_rule_row_first(g, gw, rr, value, err);
 }
 
 /// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
@@ -854,12 +856,12 @@ fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
 const NEEDS_NODES: u8 = 2;
 
 /// One row of the geometry pass over the covered columns i0..i1, all but
-/// the node pixels: c, m_z and the stencil flag from the smooth rule (m_x
-/// and m_y are not stored there, see [`Geometry`]); `flag`
-/// gets [`NEEDS_NODES`] where the pixel needs nodes instead (1 where the
-/// stencil is inside, else 0). The stencil is inside over the columns
-/// `deep` (a run within i0..i1, see [`Columns::deep`]). Columns outside
-/// i0..i1 are not written.
+/// the node pixels: c and the stencil flag from the smooth rule's error
+/// estimate `err` (m_z is the rule's value, written by it; m_x and m_y are
+/// not stored there, see [`Geometry`]); `flag` gets [`NEEDS_NODES`] where
+/// the pixel needs nodes instead (1 where the stencil is inside, else 0).
+/// The stencil is inside over the columns `deep` (a run within i0..i1, see
+/// [`Columns::deep`]). Columns outside i0..i1 are not written.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -867,8 +869,8 @@ const NEEDS_NODES: u8 = 2;
 ))]
 fn geometry_row(
     tol: f32,
-    (zbar, err): (&[f32], &[f32]),
-    (cov, mz): (&mut [f32], &mut [f32]),
+    err: &[f32],
+    cov: &mut [f32],
     flag: &mut [u8],
     (i0, i1): (usize, usize),
     (d0, d1): (usize, usize),
@@ -878,14 +880,9 @@ fn geometry_row(
             continue;
         }
         let w = range.len();
-        let (cov, mz, flag) = (
-            &mut cov[range.clone()],
-            &mut mz[range.clone()],
-            &mut flag[range.clone()],
-        );
-        let (zbar, err) = (&zbar[range.clone()], &err[range]);
+        let (cov, flag) = (&mut cov[range.clone()], &mut flag[range.clone()]);
+        let err = &err[range];
         cov.fill(1.0);
-        mz.copy_from_slice(&zbar[..w]);
         if !deep {
             flag.fill(NEEDS_NODES);
             continue;
@@ -956,7 +953,6 @@ fn geometry_pass(
                 grid,
                 breaks,
                 cols,
-                val,
                 err,
                 corners,
                 xs,
@@ -973,7 +969,6 @@ fn geometry_pass(
             let j1 = (j0 + BAND).min(hq);
             let rows = j1 - j0 + 2 * HALO;
             grid.resize(rows * gw, 0.0);
-            val.resize(gw, 0.0);
             err.resize(gw, 0.0);
             centre_row_x(x_edge(0.5, w), pixel_size(w, h).0, gw, xs);
             for rr in 0..rows {
@@ -1000,8 +995,10 @@ fn geometry_pass(
                 covered[j - j0] = run;
                 inner[j - j0] = cols.interior(fy2, run);
                 let rr = j - j0 + HALO;
-                stencil_row(grid, gw, rr, val, err);
                 let span = (j - j0) * w..(j - j0 + 1) * w;
+                // z̄ straight into the row's m_z (the columns it covers are
+                // the grid's; those outside the covered run are not read).
+                stencil_row(grid, gw, rr, &mut mz[span.start..span.start + gw], err);
                 let rows_ok = j >= HALO && j + HALO < h;
                 let deep_run = if rows_ok {
                     cols.deep(sy2, left)
@@ -1010,8 +1007,8 @@ fn geometry_pass(
                 };
                 geometry_row(
                     tol,
-                    (val, err),
-                    (&mut cov[span.clone()], &mut mz[span.clone()]),
+                    err,
+                    &mut cov[span.clone()],
                     &mut deep[span.clone()],
                     left,
                     deep_run,
