@@ -351,9 +351,6 @@ mod tests {
         sum / ((x1 - x0) * (y1 - y0))
     }
 
-    /// Over terminator-crossed pixels at several sizes and lights, the rule
-    /// is within its own bound of the reference, and the bound is small
-    /// where the renderer would take it.
     /// Pixel (i, j)'s square (x0, x1, y0, y1) in a size² image.
     fn pixel_square(i: usize, j: usize, size: usize) -> (f64, f64, f64, f64) {
         (
@@ -364,18 +361,24 @@ mod tests {
         )
     }
 
+    /// Lights the tests take (not normalised): the target scene's, a
+    /// grazing one, one from behind and one from below.
+    const LIGHTS: [DVec3; 4] = [
+        DVec3::new(1.0, 1.0, 1.0),
+        DVec3::new(0.8, 0.0, 0.05),
+        DVec3::new(-0.3, 0.9, -0.2),
+        DVec3::new(0.0, -1.0, 0.4),
+    ];
+
+    /// Over terminator-crossed pixels at several sizes and lights, the rule
+    /// is within its own bound of the reference, and the bound is small
+    /// where the renderer would take it.
     #[test]
     fn within_its_bound_of_the_exact_average() {
-        let lights = [
-            DVec3::new(1.0, 1.0, 1.0),
-            DVec3::new(0.8, 0.0, 0.05),
-            DVec3::new(-0.3, 0.9, -0.2),
-            DVec3::new(0.0, -1.0, 0.4),
-        ];
         let mut checked = 0;
         let mut tight = 0;
         for size in [64usize, 256, 512, 1024] {
-            for l in lights.map(DVec3::normalize) {
+            for l in LIGHTS.map(DVec3::normalize) {
                 for j in 0..size {
                     for i in 0..size {
                         let sq = pixel_square(i, j, size);
@@ -462,14 +465,8 @@ mod tests {
         // has one sign at all four corners, the closed form for the whole
         // square (or 0) agrees with clipping and integrating the polygon;
         // elsewhere `value` is the polygon's, bit for bit.
-        let lights = [
-            DVec3::new(1.0, 1.0, 1.0),
-            DVec3::new(0.8, 0.0, 0.05),
-            DVec3::new(-0.3, 0.9, -0.2),
-            DVec3::new(0.0, -1.0, 0.4),
-        ];
         let (mut whole, mut dark, mut crossed) = (0, 0, 0);
-        for l in lights.map(DVec3::normalize) {
+        for l in LIGHTS.map(DVec3::normalize) {
             for size in [16usize, 64, 512, 4096] {
                 let h = 1.1 / size as f64;
                 for j in 0..40 {
