@@ -32,8 +32,7 @@ pub(crate) fn clipped_diffuse(
     l: DVec3,
     (x0, x1, y0, y1): (f64, f64, f64, f64),
 ) -> Option<(f64, f64)> {
-    let c = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let h = (0.5 * (x1 - x0), 0.5 * (y1 - y0));
+    let (c, h) = centre_and_half((x0, x1, y0, y1));
     if !(h.0 > 0.0 && h.1 > 0.0) {
         return None;
     }
@@ -42,6 +41,15 @@ pub(crate) fn clipped_diffuse(
         .bound
         .is_finite()
         .then(|| (local.value(l.z, h), local.bound))
+}
+
+/// The centre and the half sides of the square (x0, x1, y0, y1).
+#[inline(always)]
+fn centre_and_half((x0, x1, y0, y1): (f64, f64, f64, f64)) -> ((f64, f64), (f64, f64)) {
+    (
+        (0.5 * (x0 + x1), 0.5 * (y0 + y1)),
+        (0.5 * (x1 - x0), 0.5 * (y1 - y0)),
+    )
 }
 
 /// The rule at one square, up to the clipping: ℓ's value and gradient at
@@ -164,8 +172,9 @@ impl Local {
 /// The most sub-squares a side [`clipped_diffuse_within`] splits into.
 const MAX_SPLIT: usize = 4;
 
-/// The sub-squares of one split, side by side (structure of arrays): their
-/// centres and half sides, and [`Local::at`]'s fields for each.
+/// The sub-squares of one split, side by side: their centres and half
+/// sides, and [`Local::at`]'s fields for each. A structure of arrays, since
+/// the loop storing whole [`Local`]s into one array did not vectorise.
 #[derive(Debug, Default)]
 struct Split {
     cx: [f64; MAX_SPLIT * MAX_SPLIT],
@@ -246,11 +255,14 @@ pub(crate) fn clipped_diffuse_within(
         let n = k * k;
         for v in 0..k {
             for u in 0..k {
-                let (xa, xb) = (at(x0, x1, u), at(x0, x1, u + 1));
-                let (ya, yb) = (at(y0, y1, v), at(y0, y1, v + 1));
+                let sub = (
+                    at(x0, x1, u),
+                    at(x0, x1, u + 1),
+                    at(y0, y1, v),
+                    at(y0, y1, v + 1),
+                );
                 let t = v * k + u;
-                (split.cx[t], split.cy[t]) = (0.5 * (xa + xb), 0.5 * (ya + yb));
-                (split.hx[t], split.hy[t]) = (0.5 * (xb - xa), 0.5 * (yb - ya));
+                ((split.cx[t], split.cy[t]), (split.hx[t], split.hy[t])) = centre_and_half(sub);
                 if !(split.hx[t] > 0.0 && split.hy[t] > 0.0) {
                     return None;
                 }
@@ -267,12 +279,11 @@ pub(crate) fn clipped_diffuse_within(
         evaluations += n;
         // The mean of the sub-squares' values is off by at most the mean
         // of their bounds.
-        let n = n as f64;
-        if bounds / n <= budget {
-            let sum: f64 = (0..k * k)
+        if bounds / n as f64 <= budget {
+            let sum: f64 = (0..n)
                 .map(|t| split.local(t).value(l.z, (split.hx[t], split.hy[t])))
                 .sum();
-            return Some((sum / n, evaluations));
+            return Some((sum / n as f64, evaluations));
         }
     }
     None
