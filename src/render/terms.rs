@@ -53,7 +53,8 @@ use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
 use super::view::{EXTENT, x_edge, y_edge};
 use crate::shade::{
-    HalfVector, Model, blinn_phong_by, int_exponent, near_suffices, phong_by, pow_1m_int,
+    HalfVector, Model, atan2_nonneg, blinn_phong_by, int_exponent, near_suffices, phong_by,
+    pow_1m_int,
 };
 use glam::Vec3;
 use rayon::prelude::*;
@@ -280,6 +281,8 @@ struct Scratch {
     /// The geometry pass's pixels (i, j) above the quarter's diagonal that
     /// need nodes: left for [`transpose_fix`] to copy.
     skipped: Vec<(usize, usize)>,
+    /// The geometry pass's node pixels of the current row it integrates.
+    todo: Vec<usize>,
 }
 
 /// [`corner_moments`] along one row edge of the image, per column edge,
@@ -291,6 +294,10 @@ struct Scratch {
 struct CornerRow {
     tag: Vec<usize>,
     value: Vec<[f64; 4]>,
+    /// [`CornerRow::fill`]'s batch: the column edges, their x, the values.
+    pending: Vec<usize>,
+    xs: Vec<f64>,
+    batch: Vec<[f64; 4]>,
 }
 
 impl CornerRow {
@@ -301,14 +308,42 @@ impl CornerRow {
         self.value.resize(w + 1, [0.0; 4]);
     }
 
-    /// The corner at column edge `k`, x = `x`, on row edge `edge` at `y`.
-    #[inline]
+    /// Computes the corners at the column edges `ks` of a w-wide image on
+    /// row edge `edge` at `y` that are not there yet, all in one
+    /// vectorised pass ([`corner_moments_row`]).
+    fn fill(&mut self, ks: impl Iterator<Item = usize>, w: usize, edge: usize, y: f64) {
+        self.pending.clear();
+        for k in ks {
+            if self.tag[k] != edge + 1 {
+                self.tag[k] = edge + 1;
+                self.pending.push(k);
+            }
+        }
+        self.xs.clear();
+        self.xs
+            .extend(self.pending.iter().map(|&k| x_edge(k as f64, w)));
+        self.batch.resize(self.pending.len(), [0.0; 4]);
+        corner_moments_row(y, &self.xs, &mut self.batch);
+        for (&k, &v) in self.pending.iter().zip(&self.batch) {
+            self.value[k] = v;
+        }
+    }
+
+    /// The corner at column edge `k`, x = `x`, on row edge `edge` at `y`
+    /// (computed here if [`CornerRow::fill`] did not).
+    #[inline(always)]
     fn get(&mut self, k: usize, edge: usize, x: f64, y: f64) -> [f64; 4] {
         if self.tag[k] != edge + 1 {
-            self.tag[k] = edge + 1;
-            self.value[k] = corner_moments(x, y);
+            self.compute(k, edge, x, y);
         }
         self.value[k]
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn compute(&mut self, k: usize, edge: usize, x: f64, y: f64) {
+        self.tag[k] = edge + 1;
+        self.value[k] = corner_moments(x, y);
     }
 }
 
@@ -957,6 +992,7 @@ fn geometry_pass(
                 corners,
                 xs,
                 skipped,
+                todo,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
@@ -1024,23 +1060,34 @@ fn geometry_pass(
                 // in the ring near the rim, a few in a row).
                 let flags = span.start + left.0..span.start + left.1;
                 let mut next = left.0;
+                todo.clear();
                 while next < left.1 {
                     let i = left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
                     if i >= left.1 {
                         break;
                     }
                     next = i + 1;
-                    let p = span.start + i;
-                    let rim = cols.far2[i] + fy2 >= 1.0;
                     let deep_stencil =
                         rows_ok && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
-                    deep[p] = u8::from(deep_stencil);
+                    deep[span.start + i] = u8::from(deep_stencil);
                     if w == h && i > j {
                         skipped.push((i, j));
-                        continue;
+                    } else {
+                        todo.push(i);
                     }
+                }
+                let closed = CAP_ROUNDING / area <= f64::from(tol);
+                if closed {
+                    // Their corners, a row edge at a time.
+                    let edges = || todo.iter().flat_map(|&i| [i, i + 1]);
+                    top.fill(edges(), w, j, y1);
+                    bottom.fill(edges(), w, j + 1, y0);
+                }
+                for &i in todo.iter() {
+                    let p = span.start + i;
+                    let rim = cols.far2[i] + fy2 >= 1.0;
                     hard += 1;
-                    if CAP_ROUNDING / area <= f64::from(tol) {
+                    if closed {
                         // In closed form from the four corners: the covered
                         // area and ∫x, ∫y, ∫z over it.
                         let (x0, x1) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
@@ -1190,59 +1237,86 @@ fn reverse_u8(dst: &mut [u8], src: &[u8]) {
 }
 
 /// ∫₀ˣ∫₀ʸ √(1 − u² − v²) dv du for (x, y) inside the disk (signed: odd in
-/// x and in y), in closed form: with s = √(1 − x² − y²),
+/// x and in y), in closed form: see [`cap_volume_nonneg`].
+#[cfg(test)]
+fn cap_volume(x: f64, y: f64) -> f64 {
+    x.signum() * y.signum() * cap_volume_nonneg(x.abs(), y.abs())
+}
+
+/// [`cap_volume`] for x, y ≥ 0 (x² + y² ≤ 1 up to rounding): with
+/// s = √(1 − x² − y²),
 ///
 ///   F = [2xys + x(3 − x²)·atan(y/s) + y(3 − y²)·atan(x/s) − 2·atan(xy/s)] / 6
 ///
 /// (differentiate twice: ∂²F/∂x∂y = s). The volume under the sphere over a
 /// pixel wholly inside the disk is F's four-corner difference.
-fn cap_volume(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn cap_volume_nonneg(x: f64, y: f64) -> f64 {
     let s = (1.0 - x * x - y * y).max(0.0).sqrt();
-    (2.0 * x * y * s + x * (3.0 - x * x) * y.atan2(s) + y * (3.0 - y * y) * x.atan2(s)
-        - 2.0 * (x * y).atan2(s))
+    (2.0 * x * y * s
+        + x * (3.0 - x * x) * atan2_nonneg(y, s)
+        + y * (3.0 - y * y) * atan2_nonneg(x, s)
+        - 2.0 * atan2_nonneg(x * y, s))
         / 6.0
 }
 
 /// Over the part of [0, x]×[0, y] inside the disk (signed, as integrals
 /// from 0 are): its area and the integrals of u, v and √(1 − u² − v²), in
-/// closed form. Where the corner lies outside the disk the region is the
-/// rectangle up to x₀ = √(1 − y²) and, beyond, the strip under the circle:
+/// closed form. The region is the rectangle up to x₀ = min(x, √(1 − y²))
+/// and, beyond it where the corner lies outside the disk, the strip under
+/// the circle:
 ///
 ///   A  = x₀y + [½(u√(1−u²) + asin u)]_{x₀}^{x}
 ///   ∫u = x₀²y/2 + [−(1−u²)^{3/2}/3]_{x₀}^{x}
 ///   ∫v = x₀y²/2 + [(u − u³/3)/2]_{x₀}^{x}
 ///   ∫z = F(x₀, y) + [π/4·(u − u³/3)]_{x₀}^{x}
 ///
-/// (F is [`cap_volume`]; over the strip each column is a quarter disk of
-/// radius √(1 − u²) and volume π/4·(1 − u²)).
+/// (F is [`cap_volume_nonneg`]; over the strip each column is a quarter
+/// disk of radius √(1 − u²) and volume π/4·(1 − u²)). Inside the disk
+/// x₀ = x and every bracket is exactly 0, so one branch-free formula
+/// serves both cases, and a loop over corners vectorises
+/// ([`corner_moments_row`]). asin u is atan2(u, √(1 − u²)).
+#[inline(always)]
 fn corner_moments(x: f64, y: f64) -> [f64; 4] {
     let (sx, sy) = (x.signum(), y.signum());
     let (x, y) = (x.abs().min(1.0), y.abs().min(1.0));
-    let m = if x * x + y * y <= 1.0 {
-        [x * y, 0.5 * x * x * y, 0.5 * x * y * y, cap_volume(x, y)]
-    } else {
-        let x0 = (1.0 - y * y).max(0.0).sqrt().min(x);
-        let seg = |u: f64| 0.5 * (u * (1.0 - u * u).max(0.0).sqrt() + u.asin());
-        let cube = |u: f64| {
-            let t = (1.0 - u * u).max(0.0);
-            t * t.sqrt() / 3.0
-        };
-        let poly = |u: f64| u - u * u * u / 3.0;
-        [
-            x0 * y + (seg(x) - seg(x0)),
-            0.5 * x0 * x0 * y + (cube(x0) - cube(x)),
-            0.5 * x0 * y * y + 0.5 * (poly(x) - poly(x0)),
-            cap_volume(x0, y) + std::f64::consts::FRAC_PI_4 * (poly(x) - poly(x0)),
-        ]
-    };
+    let x0 = (1.0 - y * y).max(0.0).sqrt().min(x);
+    // √(1 − u²) with 1 − u² as (1 − u)(1 + u): no cancellation near u = 1,
+    // where asin u is steep.
+    let root = |u: f64| ((1.0 - u) * (1.0 + u)).max(0.0).sqrt();
+    let seg = |u: f64, r: f64| 0.5 * (u * r + atan2_nonneg(u, r));
+    let cube = |r: f64| r * r * r / 3.0;
+    let poly = |u: f64| u - u * u * u / 3.0;
+    let (r, r0) = (root(x), root(x0));
+    let m = [
+        x0 * y + (seg(x, r) - seg(x0, r0)),
+        0.5 * x0 * x0 * y + (cube(r0) - cube(r)),
+        0.5 * x0 * y * y + 0.5 * (poly(x) - poly(x0)),
+        cap_volume_nonneg(x0, y) + std::f64::consts::FRAC_PI_4 * (poly(x) - poly(x0)),
+    ];
     // The integrands 1 and z are even in u and v, u is odd in u, v in v.
     [sx * sy * m[0], sy * m[1], sx * m[2], sx * sy * m[3]]
 }
 
+/// [`corner_moments`] at (xs[k], y) into `out[k]`, for every k: one pass,
+/// compiled per instruction set, so the corners are taken a vector at a
+/// time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn corner_moments_row(y: f64, xs: &[f64], out: &mut [[f64; 4]]) {
+    for (o, &x) in out.iter_mut().zip(xs) {
+        *o = corner_moments(x, y);
+    }
+}
+
 /// A bound on the rounding in a four-corner difference of [`cap_volume`]
-/// (each value is below ⅓ and correct to a few ulp): divided by the
-/// pixel's area, the error of z̄ it allows.
-const CAP_ROUNDING: f64 = 1e-15;
+/// (each value is below ⅓; its three arctangents are each within
+/// [`ATAN2_NONNEG_ERROR`](crate::shade::ATAN2_NONNEG_ERROR), weighted by at most ⅓, and the rest is a few
+/// ulp): divided by the pixel's area, the error of z̄ it allows.
+const CAP_ROUNDING: f64 = 4e-15;
 
 /// Whether the plane a·N = 0 may cross the box of half sides (hx, hy) about
 /// the centre (cx, cy, cz) on the sphere (Taylor about the centre, as in
@@ -2987,6 +3061,81 @@ mod tests {
             );
             assert!(worst > 0.0, "{w}×{h}");
         }
+    }
+
+    /// The vectorised corners against the same closed form with the C
+    /// library's arctangent and arcsine (inside and outside the disk
+    /// apart, as the formulas were first written): bit for bit between the batch
+    /// and the scalar function, and the four-corner differences of small
+    /// pixels near and across the rim, where the closed form is used,
+    /// within [`CAP_ROUNDING`] of the library's.
+    #[test]
+    fn corners_in_batches_agree_with_the_library_s_closed_form() {
+        let libm = |x: f64, y: f64| -> [f64; 4] {
+            let (sx, sy) = (x.signum(), y.signum());
+            let (x, y) = (x.abs().min(1.0), y.abs().min(1.0));
+            let f = |x: f64, y: f64| {
+                let s = (1.0 - x * x - y * y).max(0.0).sqrt();
+                (2.0 * x * y * s + x * (3.0 - x * x) * y.atan2(s) + y * (3.0 - y * y) * x.atan2(s)
+                    - 2.0 * (x * y).atan2(s))
+                    / 6.0
+            };
+            let m = if x * x + y * y <= 1.0 {
+                [x * y, 0.5 * x * x * y, 0.5 * x * y * y, f(x, y)]
+            } else {
+                let x0 = (1.0 - y * y).max(0.0).sqrt().min(x);
+                // (1 − u)(1 + u): 1 − u² without cancellation near u = 1.
+                let seg = |u: f64| 0.5 * (u * ((1.0 - u) * (1.0 + u)).max(0.0).sqrt() + u.asin());
+                let cube = |u: f64| ((1.0 - u) * (1.0 + u)).max(0.0).powf(1.5) / 3.0;
+                let poly = |u: f64| u - u * u * u / 3.0;
+                [
+                    x0 * y + (seg(x) - seg(x0)),
+                    0.5 * x0 * x0 * y + (cube(x0) - cube(x)),
+                    0.5 * x0 * y * y + 0.5 * (poly(x) - poly(x0)),
+                    f(x0, y) + std::f64::consts::FRAC_PI_4 * (poly(x) - poly(x0)),
+                ]
+            };
+            [sx * sy * m[0], sy * m[1], sx * m[2], sx * sy * m[3]]
+        };
+        let (mut worst, mut pixels) = (0.0f64, 0);
+        for w in [97usize, 512, 4096, 16384] {
+            let xs: Vec<f64> = (0..=w).map(|k| x_edge(k as f64, w)).collect();
+            let mut rows = [vec![[0.0; 4]; w + 1], vec![[0.0; 4]; w + 1]];
+            // About 300 row edges, and each one's neighbour below.
+            for j in (0..w).step_by((w / 300).max(7)) {
+                let (y1, y0) = (y_edge(j as f64, w), y_edge(j as f64 + 1.0, w));
+                corner_moments_row(y1, &xs, &mut rows[0]);
+                corner_moments_row(y0, &xs, &mut rows[1]);
+                for k in 0..=w {
+                    assert_eq!(rows[0][k], corner_moments(xs[k], y1), "{w}: ({k}, {j})");
+                }
+                for i in 0..w {
+                    let (cx, cy) = (0.5 * (xs[i] + xs[i + 1]), 0.5 * (y0 + y1));
+                    let r = cx.hypot(cy);
+                    // The ring near the rim and the rim itself.
+                    if !(0.97..1.0 + 2.0 * (xs[1] - xs[0])).contains(&r) {
+                        continue;
+                    }
+                    let ours = |m: usize| {
+                        (rows[0][i + 1][m] - rows[0][i][m]) - (rows[1][i + 1][m] - rows[1][i][m])
+                    };
+                    let c =
+                        [(i + 1, y1), (i, y1), (i + 1, y0), (i, y0)].map(|(k, y)| libm(xs[k], y));
+                    let theirs = |m: usize| (c[0][m] - c[1][m]) - (c[2][m] - c[3][m]);
+                    for m in 0..4 {
+                        let err = (ours(m) - theirs(m)).abs();
+                        worst = worst.max(err);
+                        assert!(
+                            err <= CAP_ROUNDING,
+                            "{w}: pixel ({i}, {j}) moment {m}: {err:e} apart"
+                        );
+                    }
+                    pixels += 1;
+                }
+            }
+        }
+        assert!(pixels > 10_000, "{pixels} pixels");
+        assert!(worst > 0.0, "the two never differed: the test saw nothing");
     }
 
     /// The closed-form coverage and moments of pixels on the rim against

@@ -15,6 +15,10 @@
 //!   rounding of n·ln(1 − d) to f32 dominates: e^(ulp·|x|)).
 //! - `pow_1m_int` for integer n of up to [`INT_MAX_STEPS`] steps: absolute
 //!   error ≤ 21u ≈ 1.3e-6, and relative precision near the peak.
+//! - `atan2_nonneg(y, x)` in f64 for x, y ≥ 0: absolute error ≤
+//!   [`ATAN2_NONNEG_ERROR`] (4e-16, about two ulp at π/2), against the C
+//!   library's half an ulp; one division and no call, so a loop over
+//!   corners of pixels vectorises.
 
 /// 1.5 · 2²³: adding and subtracting it rounds an f32 of magnitude < 2²² to
 /// the nearest integer, and leaves that integer in the low mantissa bits.
@@ -233,6 +237,57 @@ fn pow_1m_int_lanes(v: &mut [f32; POW_LANES], n: u32, top: u32) {
     }
 }
 
+/// atan(k/8) for k = 0 ..= 8, correctly rounded.
+const ATAN_EIGHTHS: [f64; 9] = [
+    0.0,
+    0.124_354_994_546_761_44,
+    0.244_978_663_126_864_14,
+    0.358_770_670_270_572_25,
+    0.463_647_609_000_806_1,
+    0.558_599_315_343_562_4,
+    0.643_501_108_793_284_4,
+    0.718_829_999_621_624_5,
+    std::f64::consts::FRAC_PI_4,
+];
+
+/// The bound on [`atan2_nonneg`]'s absolute error.
+pub const ATAN2_NONNEG_ERROR: f64 = 4e-16;
+
+/// atan2(y, x) for y, x ≥ 0 (0 where both are 0), in f64, branch-free.
+///
+/// 1. t = min/max of the two, in [0, 1] (one division, correctly rounded);
+///    atan2 is atan t, or π/2 − atan t when y > x.
+/// 2. Split off the nearest eighth c = k/8: atan t = atan c + atan u with
+///    u = (t − c)/(1 + t·c), |u| ≤ 1/16. (t − c is exact: t and c are
+///    within a factor two of each other, or c = 0.)
+/// 3. atan u by its Taylor series to u¹³; what it drops is below
+///    (1/16)¹⁵/15 ≈ 6e-20.
+///
+/// Rounding: the table and the sum half an ulp of π/4 each (1.1e-16 in
+/// all), t's rounding moves atan t by at most 5.6e-17, u's about 1e-17,
+/// and π/2 − a adds two more half ulps of π/2 (2.2e-16): under
+/// [`ATAN2_NONNEG_ERROR`].
+#[inline(always)]
+#[must_use]
+pub fn atan2_nonneg(y: f64, x: f64) -> f64 {
+    let swap = y > x;
+    let (num, den) = if swap { (x, y) } else { (y, x) };
+    let t = num / den.max(f64::MIN_POSITIVE);
+    let k = (t * 8.0).round().clamp(0.0, 8.0);
+    let c = k * 0.125;
+    let u = (t - c) / (1.0 + t * c);
+    let u2 = u * u;
+    let p = -1.0 / 3.0
+        + u2 * (1.0 / 5.0
+            + u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0 + u2 * (-1.0 / 11.0 + u2 * (1.0 / 13.0)))));
+    let a = ATAN_EIGHTHS[(k as usize).min(8)] + (u + u * (u2 * p));
+    if swap {
+        std::f64::consts::FRAC_PI_2 - a
+    } else {
+        a
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,6 +298,57 @@ mod tests {
         } else {
             ((f64::from(a) - b) / b).abs()
         }
+    }
+
+    #[test]
+    fn the_eighths_table_is_the_correctly_rounded_arctangent() {
+        for (k, &a) in ATAN_EIGHTHS.iter().enumerate() {
+            assert_eq!(a, (k as f64 / 8.0).atan(), "atan({k}/8)");
+        }
+    }
+
+    /// Against the C library's atan2 (within half an ulp) over ratios
+    /// from 0 to ∞ densely, every table boundary (t = (2k + 1)/16) and
+    /// the ends: within the stated bound less the library's own half ulp.
+    #[test]
+    fn atan2_nonneg_is_within_its_bound_of_the_library_s() {
+        let mut worst = 0.0f64;
+        let mut check = |y: f64, x: f64| {
+            let err = (atan2_nonneg(y, x) - y.atan2(x)).abs();
+            worst = worst.max(err);
+            assert!(
+                err <= ATAN2_NONNEG_ERROR - 1.2e-16,
+                "atan2({y:e}, {x:e}): {err:e} off"
+            );
+        };
+        for i in 0..=400_000u32 {
+            let t = f64::from(i) / 400_000.0;
+            for (y, x) in [(t, 1.0), (1.0, t), (0.37 * t, 0.37), (3.1e5, 3.1e5 * t)] {
+                check(y, x);
+            }
+        }
+        for k in 0..8 {
+            let b = f64::from(2 * k + 1) / 16.0;
+            for t in [b.next_down(), b, b.next_up()] {
+                check(t, 1.0);
+                check(1.0, t);
+            }
+        }
+        for (y, x) in [
+            (0.0, 0.0),
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (1e-300, 1.0),
+            (1.0, 1e-300),
+        ] {
+            check(y, x);
+        }
+        assert!(
+            worst > 0.0,
+            "no point differed at all: the test saw nothing"
+        );
+        assert_eq!(atan2_nonneg(0.0, 0.0), 0.0);
+        assert_eq!(atan2_nonneg(1.0, 0.0), std::f64::consts::FRAC_PI_2);
     }
 
     #[test]

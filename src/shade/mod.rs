@@ -20,8 +20,8 @@ pub mod seasons;
 
 pub use blinn_phong::{blinn_phong, blinn_phong_by};
 pub use fastmath::{
-    INT_MAX_STEPS, NEAR_D, exp_neg, int_exponent, ln_1m, near_suffices, pow_1m, pow_1m_int,
-    pow_1m_near,
+    ATAN2_NONNEG_ERROR, INT_MAX_STEPS, NEAR_D, atan2_nonneg, exp_neg, int_exponent, ln_1m,
+    near_suffices, pow_1m, pow_1m_int, pow_1m_near,
 };
 pub use half_vector::HalfVector;
 pub use lambert::lambert;
