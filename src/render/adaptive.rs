@@ -136,11 +136,15 @@ pub(crate) const STENCIL_HALO: usize = 2;
     "x86_64+sse4.1",
 ))]
 pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
-    smooth_rule::<false>(g, (gw, rr), value, err);
+    let cols = (STENCIL_HALO, gw.saturating_sub(STENCIL_HALO));
+    smooth_rule::<false>(g, (gw, rr), cols, value, err);
 }
 
-/// [`smooth_rule_row`] for a first field: `err[k] = |h⁴ term|` (the old
-/// `err` is not read, so it need not be zeroed first).
+/// [`smooth_rule_row`] for a first field, and only over the columns
+/// `cols` (each with a full stencil: from [`STENCIL_HALO`] to
+/// gw − [`STENCIL_HALO`]): `err[k] = |h⁴ term|` (the old `err` is not
+/// read, so it need not be zeroed first); other columns are left as they
+/// are.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -148,12 +152,12 @@ pub(crate) fn smooth_rule_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32]
 ))]
 pub(crate) fn smooth_rule_row_first(
     g: &[f32],
-    gw: usize,
-    rr: usize,
+    (gw, rr): (usize, usize),
+    cols: (usize, usize),
     value: &mut [f32],
     err: &mut [f32],
 ) {
-    smooth_rule::<true>(g, (gw, rr), value, err);
+    smooth_rule::<true>(g, (gw, rr), cols, value, err);
 }
 
 /// The body of [`smooth_rule_row`] (`FIRST`: of [`smooth_rule_row_first`]).
@@ -161,19 +165,25 @@ pub(crate) fn smooth_rule_row_first(
 fn smooth_rule<const FIRST: bool>(
     g: &[f32],
     (gw, rr): (usize, usize),
+    (c0, c1): (usize, usize),
     value: &mut [f32],
     err: &mut [f32],
 ) {
     const H: usize = STENCIL_HALO;
-    if gw < 2 * H + 1 {
+    let (c0, c1) = (c0.max(H), c1.min(gw.saturating_sub(H)));
+    if c0 >= c1 {
         return;
     }
-    let n = gw - 2 * H;
-    let row = |dr: usize, di: usize| &g[(rr + dr - H) * gw + di..(rr + dr - H) * gw + di + n];
+    let n = c1 - c0;
+    // Row rr + dr − H of the grid from column c0 − H + di.
+    let row = |dr: usize, di: usize| {
+        let at = (rr + dr - H) * gw + c0 - H + di;
+        &g[at..at + n]
+    };
     let (u2, u1, d1, d2) = (row(0, 2), row(1, 2), row(3, 2), row(4, 2));
     let (ul, ur, dl, dr) = (row(1, 1), row(1, 3), row(3, 1), row(3, 3));
     let (l2, l1, m, r1, r2) = (row(2, 0), row(2, 1), row(2, 2), row(2, 3), row(2, 4));
-    let (value, err) = (&mut value[H..H + n], &mut err[H..H + n]);
+    let (value, err) = (&mut value[c0..c1], &mut err[c0..c1]);
     for k in 0..n {
         let f = m[k];
         let d2x = l1[k] - 2.0 * f + r1[k];

@@ -658,20 +658,27 @@ fn near2(cx: f64, cy: f64, hx: f64, hy: f64) -> f64 {
 }
 
 /// The smooth-pixel rule (see `adaptive`) on one field over the grid row
-/// `rr` (the grid has rows rr − 2 ..= rr + 2, `gw` columns): the box average
-/// into `value`, the size of its h⁴ term into `err` (infinite where the
-/// stencil does not fit).
-fn stencil_row(g: &[f32], gw: usize, rr: usize, value: &mut [f32], err: &mut [f32]) {
-    let (value, err) = (&mut value[..gw], &mut err[..gw]);
-    if gw < 2 * HALO + 1 {
-        err.fill(f32::INFINITY);
-        value.fill(0.0);
-        return;
-    }
-    for k in (0..HALO).chain(gw - HALO..gw) {
+/// `rr` (the grid has rows rr − 2 ..= rr + 2, `gw` columns), for the
+/// columns `cols` only (the others are left as they are, and their grid
+/// values need not be set): the box average into `value`, the size of its
+/// h⁴ term into `err` (infinite where the stencil does not fit).
+fn stencil_row(
+    g: &[f32],
+    gw: usize,
+    rr: usize,
+    cols: (usize, usize),
+    value: &mut [f32],
+    err: &mut [f32],
+) {
+    let (a, b) = (cols.0.min(gw), cols.1.min(gw));
+    // The columns with a full stencil.
+    let (m0, m1) = (a.max(HALO), b.min(gw.saturating_sub(HALO)));
+    for k in (a..b).filter(|&k| k < m0 || k >= m1) {
         (value[k], err[k]) = (0.0, f32::INFINITY);
     }
-    smooth_rule_row_first(g, gw, rr, value, err);
+    if m0 < m1 {
+        smooth_rule_row_first(g, (gw, rr), (m0, m1), value, err);
+    }
 }
 
 /// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
@@ -1032,15 +1039,24 @@ fn geometry_pass(
                 inner[j - j0] = cols.interior(fy2, run);
                 let rr = j - j0 + HALO;
                 let span = (j - j0) * w..(j - j0 + 1) * w;
-                // z̄ straight into the row's m_z (the columns it covers are
-                // the grid's; those outside the covered run are not read).
-                stencil_row(grid, gw, rr, &mut mz[span.start..span.start + gw], err);
                 let rows_ok = j >= HALO && j + HALO < h;
                 let deep_run = if rows_ok {
                     cols.deep(sy2, left)
                 } else {
                     (left.0, left.0)
                 };
+                // z̄ straight into the row's m_z, where the stencil lies
+                // inside the disk: only there is the rule's value kept
+                // (`geometry_row`; elsewhere in the covered run nodes set
+                // it, and outside it m_z is not read).
+                stencil_row(
+                    grid,
+                    gw,
+                    rr,
+                    deep_run,
+                    &mut mz[span.start..span.start + gw],
+                    err,
+                );
                 geometry_row(
                     tol,
                     err,
@@ -1971,7 +1987,6 @@ impl SpecPass<'_> {
                 for j in j0..j1 {
                     let cy = y_edge(j as f64 + 0.5, h);
                     let rr = j - j0 + HALO;
-                    stencil_row(grid, gw, rr, val, err);
                     let (ny2, fy2) = row_extent(j, h);
                     // The band's columns that the row covers: nothing outside
                     // them is read, so nothing is written there.
@@ -1980,6 +1995,7 @@ impl SpecPass<'_> {
                     if r0 >= r1 {
                         continue;
                     }
+                    stencil_row(grid, gw, rr, (r0 - g0, r1 - g0), val, err);
                     let at = geo.stored_row(j, w).0;
                     mask.runs(j, (r0, r1), |a, b, near| {
                         spec_pixels(
