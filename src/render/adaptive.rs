@@ -599,10 +599,16 @@ enum PieceMap {
     /// x = a + (b − a)·s(t) with s(t) = 3t² − 2t³: absorbs √ behaviour
     /// at either end.
     Smoothstep,
-    /// x = s ∓ u², u linear: removes a √ singularity at s, which lies at
-    /// one end or just beyond it (nearer than the piece is long, where the
-    /// polynomial rule alone would converge slowly).
-    SqrtAt(f64),
+    /// x = s ∓ u², u linear from u0 to u1 (the distances' square roots,
+    /// taken once a piece): removes a √ singularity at s, which lies at one
+    /// end or just beyond it (nearer than the piece is long, where the
+    /// polynomial rule alone would converge slowly). `right`: s ≥ b.
+    SqrtAt {
+        s: f64,
+        u0: f64,
+        u1: f64,
+        right: bool,
+    },
 }
 
 impl PieceMap {
@@ -617,14 +623,34 @@ impl PieceMap {
             .iter()
             .filter(|&&s| s <= a)
             .fold(f64::INFINITY, |m, &s| m.min(a - s));
+        let sqrt_at = |s: f64| {
+            if s >= b {
+                let (u0, u1) = ((s - b).sqrt(), (s - a).sqrt());
+                Self::SqrtAt {
+                    s,
+                    u0,
+                    u1,
+                    right: true,
+                }
+            } else {
+                let (u0, u1) = ((a - s).sqrt(), (b - s).sqrt());
+                Self::SqrtAt {
+                    s,
+                    u0,
+                    u1,
+                    right: false,
+                }
+            }
+        };
         match (right < len, left < len) {
-            (true, false) => Self::SqrtAt(b + right),
-            (false, true) => Self::SqrtAt(a - left),
+            (true, false) => sqrt_at(b + right),
+            (false, true) => sqrt_at(a - left),
             _ => Self::Smoothstep,
         }
     }
 
-    /// The node for t ∈ [0, 1] and the Jacobian dx/dt.
+    /// The node for t ∈ [0, 1] and the Jacobian dx/dt, on the piece [a, b]
+    /// the map was chosen for.
     #[inline]
     fn node(self, a: f64, b: f64, t: f64) -> (f64, f64) {
         match self {
@@ -632,15 +658,13 @@ impl PieceMap {
                 let (s, ds) = smoothstep(t);
                 (a + (b - a) * s, (b - a) * ds)
             }
-            Self::SqrtAt(s) if s >= b => {
-                let (u0, u1) = ((s - b).sqrt(), (s - a).sqrt());
+            Self::SqrtAt { s, u0, u1, right } => {
                 let u = u0 + (u1 - u0) * t;
-                (s - u * u, 2.0 * u * (u1 - u0))
-            }
-            Self::SqrtAt(s) => {
-                let (u0, u1) = ((a - s).sqrt(), (b - s).sqrt());
-                let u = u0 + (u1 - u0) * t;
-                (s + u * u, 2.0 * u * (u1 - u0))
+                if right {
+                    (s - u * u, 2.0 * u * (u1 - u0))
+                } else {
+                    (s + u * u, 2.0 * u * (u1 - u0))
+                }
             }
         }
     }
