@@ -345,14 +345,24 @@ fn point_light_peak(p: DVec3) -> Option<DVec3> {
 
 /// Bounds on a lobe: how far it reaches in the image plane and its width.
 ///
-/// The image point (x, y) of a normal N is its projection, so for the peak
-/// normal H the image distance ρ = |(x, y) − (H.x, H.y)| ≤ |N − H| = √(2d).
-/// - Blinn-Phong: (1 − d)^n ≤ e^(−n·d) ≤ e^(−n·ρ²/2).
-/// - Phong: 1 − R·V ≥ 2c²·d for d ≤ 1, so the factor ≤ e^(−n·c²·ρ²); near the
-///   other solution of R = V (N = −H) the shader's gate N·L > 0 fails, and
-///   between the two the factor is ≤ e^(−2n·c⁴). The bound is used only when
-///   that is below `cull` too, and only for a directional light (for a point
-///   light H moves across the surface).
+/// With d = 1 − N·H = |N − H|²/2 (ρ = |N − H|, which bounds the image
+/// distance |(x, y) − (H.x, H.y)| too, since the image point of a normal is
+/// its projection), the factor is at most `cull` wherever ρ > r with
+///
+///   r² = (1 − cull^(1/n)) / k,
+///
+/// exactly, not through an exponential bound:
+/// - Blinn-Phong (k = ½): (1 − d)^n ≤ cull exactly when d ≥ 1 − cull^(1/n).
+/// - Phong (k = c²): 1 − R·V ≥ 2c²·d for d ≤ 1, so the factor is at most
+///   (1 − c²ρ²)^n; near the other solution of R = V (N = −H) the shader's
+///   gate N·L > 0 fails, and between the two the factor is ≤ e^(−2n·c⁴).
+///   The bound is used only when that is below `cull` too.
+///
+/// Only for a directional light (for a point light H moves across the
+/// surface). 1 − cull^(1/n) is taken as −expm1(−ln(1/cull)/n), so it keeps
+/// its digits at n = 10⁷. It is below ln(1/cull)/n, which the exponential
+/// bound e^(−n·k·ρ²) used before put in its place: 7–8 % less area for the
+/// target scene's n = 100.
 pub(crate) fn lobe_bounds(
     model: Model,
     n: f64,
@@ -369,8 +379,8 @@ pub(crate) fn lobe_bounds(
     let directional = matches!(kind, FrameLightKind::Directional { .. });
     let ln_cull = (1.0 / cull.max(1e-300)).ln().max(0.0);
     let phong_tail_ok = model != Model::Phong || (-2.0 * n * c2 * c2) < -ln_cull;
-    let cull_radius =
-        (directional && n > 0.0 && k > 1e-6 && phong_tail_ok).then(|| (ln_cull / (n * k)).sqrt());
+    let cull_radius = (directional && n > 0.0 && k > 1e-6 && phong_tail_ok)
+        .then(|| (-(-ln_cull / n).exp_m1() / k).sqrt());
     let sigma = if n > 0.0 && k > 1e-6 {
         (1.0 / (2.0 * n * k)).sqrt()
     } else {
@@ -389,6 +399,89 @@ pub(crate) fn lobe_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cull radius is where the shader's factor falls to the cull
+    /// level, exactly: in f64, over normals of the visible hemisphere, the
+    /// gated factor is at most `cull` wherever |N − H| > r, and for
+    /// Blinn-Phong it exceeds 0.999·cull just inside r (so the radius is
+    /// not larger than it need be), for exponents from 1.5 to 10⁷, cull
+    /// levels 1e-7 and 1e-3 and lights from head-on to behind.
+    #[test]
+    fn the_cull_radius_is_where_the_factor_reaches_the_cull_level() {
+        let v = DVec3::Z;
+        let mut checked = 0usize;
+        for l in [
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(-0.3, 0.9, -0.2),
+            DVec3::new(0.0, 0.0, 1.0),
+            DVec3::new(0.8, 0.0, 0.05),
+        ] {
+            let l = l.normalize();
+            let h = (l + v).normalize();
+            let c2 = 0.25 * (l + v).length_squared();
+            let kind = FrameLightKind::Directional {
+                l: l.as_vec3(),
+                hv: HalfVector::new(l.as_vec3(), VIEW),
+            };
+            for model in [Model::BlinnPhong, Model::Phong] {
+                for n in [1.5, 8.0, 100.0, 1e3, 1e5, 1e7] {
+                    for cull in [1e-7, 1e-3] {
+                        let lobe = lobe_bounds(model, n, c2, cull, h, &kind);
+                        let Some(r) = lobe.cull_radius else { continue };
+                        let factor = |nn: DVec3| {
+                            if nn.dot(l) <= 0.0 {
+                                return 0.0;
+                            }
+                            let c = match model {
+                                Model::Phong => (2.0 * nn.dot(l) * nn - l).dot(v),
+                                _ => nn.dot(h),
+                            };
+                            c.max(0.0).powf(n)
+                        };
+                        // Normals at distance r·(1 ± 1e-6) and 1.5r from H, in
+                        // 720 directions about it, kept on the visible side.
+                        let (e1, e2) = h.any_orthonormal_pair();
+                        let mut inside_max = 0.0f64;
+                        for k in 0..720 {
+                            let phi = f64::from(k) * std::f64::consts::TAU / 720.0;
+                            let dir = e1 * phi.cos() + e2 * phi.sin();
+                            for (scale, outside) in
+                                [(1.0 + 1e-6, true), (1.5, true), (1.0 - 1e-6, false)]
+                            {
+                                // The point at chord distance ρ = scale·r from H.
+                                let rho = scale * r;
+                                if rho >= 2.0 {
+                                    continue;
+                                }
+                                let t = 1.0 - 0.5 * rho * rho;
+                                let nn = h * t + dir * (1.0 - t * t).max(0.0).sqrt();
+                                if nn.z <= 0.0 {
+                                    continue;
+                                }
+                                let f = factor(nn);
+                                if outside {
+                                    assert!(
+                                        f <= cull * (1.0 + 1e-9),
+                                        "{model:?} n {n} cull {cull:e} L {l}: {f:e} at ρ = {scale}·r"
+                                    );
+                                    checked += 1;
+                                } else {
+                                    inside_max = inside_max.max(f);
+                                }
+                            }
+                        }
+                        if model == Model::BlinnPhong && inside_max > 0.0 {
+                            assert!(
+                                inside_max > 0.999 * cull,
+                                "n {n} cull {cull:e} L {l}: {inside_max:e} just inside r"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 50_000, "{checked} normals checked");
+    }
 
     /// `Lobe::row_reach` is the cap exactly: on rows through the sphere,
     /// for peaks from head-on to grazing and radii from a hair to past the
