@@ -283,6 +283,8 @@ struct Scratch {
     skipped: Vec<(usize, usize)>,
     /// The geometry pass's node pixels of the current row it integrates.
     todo: Vec<usize>,
+    /// The specular pass's cap run in each row of its grid (grid columns).
+    spans: Vec<(usize, usize)>,
 }
 
 /// [`corner_moments`] along one row edge of the image, per column edge,
@@ -1951,9 +1953,11 @@ impl SpecPass<'_> {
                     flag,
                     cols,
                     xs,
+                    spans,
                     ..
                 } = &mut *s;
                 grid.resize(rows * gw, 0.0);
+                spans.clear();
                 let x0 = x_edge(g0 as f64 + 0.5, w);
                 centre_row_x(x0, pw, gw, xs);
                 let mut samples = 0;
@@ -1976,6 +1980,7 @@ impl SpecPass<'_> {
                     row[..a].fill(0.0);
                     row[b..].fill(0.0);
                     samples += (b - a) as u64;
+                    spans.push((a, b));
                 }
                 let base = j0 * w;
                 if cols.xc.len() != w {
@@ -1992,6 +1997,29 @@ impl SpecPass<'_> {
                     // them is read, so nothing is written there.
                     let (i0, i1) = geo.rows[j];
                     let (r0, r1) = (c0.max(i0), c1.min(i1));
+                    if r0 >= r1 {
+                        continue;
+                    }
+                    // Within them, S̄ can be non-zero only where the
+                    // stencil reads a centre of the cap: the grid rows'
+                    // cap runs, joined over the stencil's rows and widened
+                    // by its reach (the cap's image is convex, so every
+                    // pixel square that meets it is in there). S̄ is 0
+                    // elsewhere, as the rule of zeros would give it.
+                    let (lo, hi) = spans[rr - HALO..=rr + HALO]
+                        .iter()
+                        .filter(|(a, b)| a < b)
+                        .fold((usize::MAX, 0), |(lo, hi), &(a, b)| (lo.min(a), hi.max(b)));
+                    let (q0, q1) = if lo < hi {
+                        let q0 = (g0 + lo.saturating_sub(HALO)).clamp(r0, r1);
+                        (q0, (g0 + hi + HALO).clamp(q0, r1))
+                    } else {
+                        (r0, r0)
+                    };
+                    let row = j * w - base;
+                    out[row + r0..row + q0].fill(0.0);
+                    out[row + q1..row + r1].fill(0.0);
+                    let (r0, r1) = (q0, q1);
                     if r0 >= r1 {
                         continue;
                     }
