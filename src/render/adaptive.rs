@@ -624,23 +624,13 @@ impl PieceMap {
             .filter(|&&s| s <= a)
             .fold(f64::INFINITY, |m, &s| m.min(a - s));
         let sqrt_at = |s: f64| {
-            if s >= b {
-                let (u0, u1) = ((s - b).sqrt(), (s - a).sqrt());
-                Self::SqrtAt {
-                    s,
-                    u0,
-                    u1,
-                    right: true,
-                }
+            let right = s >= b;
+            let (u0, u1) = if right {
+                ((s - b).sqrt(), (s - a).sqrt())
             } else {
-                let (u0, u1) = ((a - s).sqrt(), (b - s).sqrt());
-                Self::SqrtAt {
-                    s,
-                    u0,
-                    u1,
-                    right: false,
-                }
-            }
+                ((a - s).sqrt(), (b - s).sqrt())
+            };
+            Self::SqrtAt { s, u0, u1, right }
         };
         match (right < len, left < len) {
             (true, false) => sqrt_at(b + right),
