@@ -275,77 +275,82 @@ struct Scratch {
     flag: Vec<u8>,
     /// The x of a band's pixel centres (see [`centre_row_x`]).
     xs: Vec<f32>,
-    /// The closed-form corner values of a band's current row, at its top
-    /// and bottom edge, per column edge 0 ..= W (see [`CornerRow`]).
-    corners: [CornerRow; 2],
+    /// The closed-form corners of a band's node pixels.
+    corners: BandCorners,
     /// The geometry pass's pixels (i, j) above the quarter's diagonal that
     /// need nodes: left for [`transpose_fix`] to copy.
     skipped: Vec<(usize, usize)>,
-    /// The geometry pass's node pixels of the current row it integrates.
+    /// The geometry pass's node pixels of a band that it integrates, row
+    /// by row, and per row its part of them, its left run and its
+    /// covered run.
     todo: Vec<usize>,
+    todo_rows: Vec<(usize, usize)>,
+    runs: Vec<((usize, usize), (usize, usize))>,
     /// The specular pass's cap run in each row of its grid (grid columns).
     spans: Vec<(usize, usize)>,
 }
 
-/// [`corner_moments`] along one row edge of the image, per column edge,
-/// computed at most once: a pixel shares its corners with the pixel to its
-/// right and the one below, and in the ring near the rim nearly every
-/// pixel takes the closed form. `tag[k]` is the edge's row index + 1 for a
-/// value that is there (0: none), so a stale entry is never read.
+/// [`corner_moments`] at the corners of a band's node pixels, per row
+/// edge over the columns from the first node pixel's left edge to the last
+/// one's right edge (the node pixels of two neighbouring rows lie close
+/// together, near the rim), all in one vectorised pass
+/// ([`corner_moments_rows`]), so the pass runs over whole vectors, not the
+/// few new corners of one row edge. A pixel shares its corners with the
+/// pixel to its right and the one below.
 #[derive(Debug, Default)]
-struct CornerRow {
-    tag: Vec<usize>,
-    value: Vec<[f64; 4]>,
-    /// [`CornerRow::fill`]'s batch: the column edges, their x, the values.
-    pending: Vec<usize>,
+struct BandCorners {
+    /// Per row edge from the band's first: where its values start, and
+    /// its first column edge.
+    at: Vec<(usize, usize)>,
     xs: Vec<f64>,
-    batch: Vec<[f64; 4]>,
+    ys: Vec<f64>,
+    values: Vec<[f64; 4]>,
 }
 
-impl CornerRow {
-    /// Forgets every value and sizes for `w` pixels (w + 1 column edges).
-    fn reset(&mut self, w: usize) {
-        self.tag.clear();
-        self.tag.resize(w + 1, 0);
-        self.value.resize(w + 1, [0.0; 4]);
-    }
-
-    /// Computes the corners at the column edges `ks` of a w-wide image on
-    /// row edge `edge` at `y` that are not there yet, all in one
-    /// vectorised pass ([`corner_moments_row`]).
-    fn fill(&mut self, ks: impl Iterator<Item = usize>, w: usize, edge: usize, y: f64) {
-        self.pending.clear();
-        for k in ks {
-            if self.tag[k] != edge + 1 {
-                self.tag[k] = edge + 1;
-                self.pending.push(k);
+impl BandCorners {
+    /// The corners of the pixels `todo[rows[r].0..rows[r].1]` of each row
+    /// j0 + r (sorted within a row) of a w×h image.
+    fn compute(
+        &mut self,
+        todo: &[usize],
+        rows: &[(usize, usize)],
+        j0: usize,
+        (w, h): (usize, usize),
+    ) {
+        let Self { at, xs, ys, values } = self;
+        at.clear();
+        xs.clear();
+        ys.clear();
+        // Edge j0 + e is the top of row j0 + e and the bottom of the row
+        // above it.
+        for e in 0..=rows.len() {
+            let (mut lo, mut hi) = (usize::MAX, 0);
+            for r in [e.checked_sub(1), (e < rows.len()).then_some(e)]
+                .into_iter()
+                .flatten()
+            {
+                let row = &todo[rows[r].0..rows[r].1];
+                if let (Some(&first), Some(&last)) = (row.first(), row.last()) {
+                    (lo, hi) = (lo.min(first), hi.max(last + 2));
+                }
+            }
+            at.push((xs.len(), lo));
+            if lo < hi {
+                let y = y_edge((j0 + e) as f64, h);
+                xs.extend((lo..hi).map(|k| x_edge(k as f64, w)));
+                ys.resize(xs.len(), y);
             }
         }
-        self.xs.clear();
-        self.xs
-            .extend(self.pending.iter().map(|&k| x_edge(k as f64, w)));
-        self.batch.resize(self.pending.len(), [0.0; 4]);
-        corner_moments_row(y, &self.xs, &mut self.batch);
-        for (&k, &v) in self.pending.iter().zip(&self.batch) {
-            self.value[k] = v;
-        }
+        values.resize(xs.len(), [0.0; 4]);
+        corner_moments_rows(xs, ys, values);
     }
 
-    /// The corner at column edge `k`, x = `x`, on row edge `edge` at `y`
-    /// (computed here if [`CornerRow::fill`] did not).
-    #[inline(always)]
-    fn get(&mut self, k: usize, edge: usize, x: f64, y: f64) -> [f64; 4] {
-        if self.tag[k] != edge + 1 {
-            self.compute(k, edge, x, y);
-        }
-        self.value[k]
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn compute(&mut self, k: usize, edge: usize, x: f64, y: f64) {
-        self.tag[k] = edge + 1;
-        self.value[k] = corner_moments(x, y);
+    /// The corner at column edge k on the band's row edge e (counted from
+    /// its first), which [`BandCorners::compute`] took.
+    #[inline]
+    fn get(&self, e: usize, k: usize) -> [f64; 4] {
+        let (start, first) = self.at[e];
+        self.values[start + (k - first)]
     }
 }
 
@@ -1002,14 +1007,16 @@ fn geometry_pass(
                 xs,
                 skipped,
                 todo,
+                todo_rows,
+                runs,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
                 cols.fill(w);
             }
-            for c in corners.iter_mut() {
-                c.reset(w);
-            }
+            todo.clear();
+            todo_rows.clear();
+            runs.clear();
             let j0 = band * BAND;
             let j1 = (j0 + BAND).min(hq);
             let rows = j1 - j0 + 2 * HALO;
@@ -1067,18 +1074,12 @@ fn geometry_pass(
                     left,
                     deep_run,
                 );
-                let (y0, y1) = (y_edge(j as f64 + 1.0, h), y_edge(j as f64, h));
-                let area = pixel_size(w, h).0 * (y1 - y0);
-                // This row's bottom edge is the next row's top edge.
-                if j > j0 {
-                    corners.swap(0, 1);
-                }
-                let [top, bottom] = corners;
                 // The node pixels, found eight flags at a time (they lie
-                // in the ring near the rim, a few in a row).
+                // in the ring near the rim, a few in a row): integrated
+                // below, once every row's are known.
                 let flags = span.start + left.0..span.start + left.1;
                 let mut next = left.0;
-                todo.clear();
+                let first = todo.len();
                 while next < left.1 {
                     let i = left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
                     if i >= left.1 {
@@ -1094,24 +1095,34 @@ fn geometry_pass(
                         todo.push(i);
                     }
                 }
-                let closed = CAP_ROUNDING / area <= f64::from(tol);
-                if closed {
-                    // Their corners, a row edge at a time.
-                    let edges = || todo.iter().flat_map(|&i| [i, i + 1]);
-                    top.fill(edges(), w, j, y1);
-                    bottom.fill(edges(), w, j + 1, y0);
-                }
-                for &i in todo.iter() {
+                todo_rows.push((first, todo.len()));
+                runs.push((left, run));
+            }
+            // A row's pixel area, and whether the closed form's rounding is
+            // within the bound there.
+            let area =
+                |j: usize| pixel_size(w, h).0 * (y_edge(j as f64, h) - y_edge(j as f64 + 1.0, h));
+            let closed = |j: usize| CAP_ROUNDING / area(j) <= f64::from(tol);
+            if (j0..j1).any(closed) {
+                corners.compute(todo, todo_rows, j0, (w, h));
+            }
+            for j in j0..j1 {
+                let fy2 = row_extent(j, h).1;
+                let span = (j - j0) * w..(j - j0 + 1) * w;
+                let (left, run) = runs[j - j0];
+                let (a, b) = todo_rows[j - j0];
+                let (area, closed) = (area(j), closed(j));
+                for &i in &todo[a..b] {
                     let p = span.start + i;
                     let rim = cols.far2[i] + fy2 >= 1.0;
                     hard += 1;
                     if closed {
                         // In closed form from the four corners: the covered
-                        // area and ∫x, ∫y, ∫z over it.
-                        let (x0, x1) = (x_edge(i as f64, w), x_edge(i as f64 + 1.0, w));
-                        let (v00, v01) = (bottom.get(i, j + 1, x0, y0), top.get(i, j, x0, y1));
-                        let (v10, v11) =
-                            (bottom.get(i + 1, j + 1, x1, y0), top.get(i + 1, j, x1, y1));
+                        // area and ∫x, ∫y, ∫z over it (edge j − j0 is the
+                        // row's top, the next its bottom).
+                        let (top, bottom) = (j - j0, j - j0 + 1);
+                        let (v00, v01) = (corners.get(bottom, i), corners.get(top, i));
+                        let (v10, v11) = (corners.get(bottom, i + 1), corners.get(top, i + 1));
                         samples += 4;
                         let m: [f64; 4] =
                             std::array::from_fn(|k| ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area);
@@ -1293,7 +1304,7 @@ fn cap_volume_nonneg(x: f64, y: f64) -> f64 {
 /// disk of radius √(1 − u²) and volume π/4·(1 − u²)). Inside the disk
 /// x₀ = x and every bracket is exactly 0, so one branch-free formula
 /// serves both cases, and a loop over corners vectorises
-/// ([`corner_moments_row`]). asin u is atan2(u, √(1 − u²)).
+/// ([`corner_moments_rows`]). asin u is atan2(u, √(1 − u²)).
 #[inline(always)]
 fn corner_moments(x: f64, y: f64) -> [f64; 4] {
     let (sx, sy) = (x.signum(), y.signum());
@@ -1316,16 +1327,16 @@ fn corner_moments(x: f64, y: f64) -> [f64; 4] {
     [sx * sy * m[0], sy * m[1], sx * m[2], sx * sy * m[3]]
 }
 
-/// [`corner_moments`] at (xs[k], y) into `out[k]`, for every k: one pass,
-/// compiled per instruction set, so the corners are taken a vector at a
-/// time.
+/// [`corner_moments`] at (xs[k], ys[k]) into `out[k]`, for every k: one
+/// pass, compiled per instruction set, so the corners are taken a vector
+/// at a time.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn corner_moments_row(y: f64, xs: &[f64], out: &mut [[f64; 4]]) {
-    for (o, &x) in out.iter_mut().zip(xs) {
+fn corner_moments_rows(xs: &[f64], ys: &[f64], out: &mut [[f64; 4]]) {
+    for ((o, &x), &y) in out.iter_mut().zip(xs).zip(ys) {
         *o = corner_moments(x, y);
     }
 }
@@ -3148,8 +3159,8 @@ mod tests {
             // About 300 row edges, and each one's neighbour below.
             for j in (0..w).step_by((w / 300).max(7)) {
                 let (y1, y0) = (y_edge(j as f64, w), y_edge(j as f64 + 1.0, w));
-                corner_moments_row(y1, &xs, &mut rows[0]);
-                corner_moments_row(y0, &xs, &mut rows[1]);
+                corner_moments_rows(&xs, &vec![y1; w + 1], &mut rows[0]);
+                corner_moments_rows(&xs, &vec![y0; w + 1], &mut rows[1]);
                 for k in 0..=w {
                     assert_eq!(rows[0][k], corner_moments(xs[k], y1), "{w}: ({k}, {j})");
                 }
