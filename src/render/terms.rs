@@ -281,11 +281,9 @@ struct Scratch {
     /// need nodes: left for [`transpose_fix`] to copy.
     skipped: Vec<(usize, usize)>,
     /// The geometry pass's node pixels of a band that it integrates, row
-    /// by row, and per row its part of them, its left run and its
-    /// covered run.
+    /// by row, and per row its part of them.
     todo: Vec<usize>,
     todo_rows: Vec<(usize, usize)>,
-    runs: Vec<((usize, usize), (usize, usize))>,
     /// The specular pass's cap run in each row of its grid (grid columns).
     spans: Vec<(usize, usize)>,
 }
@@ -1008,7 +1006,6 @@ fn geometry_pass(
                 skipped,
                 todo,
                 todo_rows,
-                runs,
                 ..
             } = &mut *s;
             if cols.xc.len() != w {
@@ -1016,7 +1013,6 @@ fn geometry_pass(
             }
             todo.clear();
             todo_rows.clear();
-            runs.clear();
             let j0 = band * BAND;
             let j1 = (j0 + BAND).min(hq);
             let rows = j1 - j0 + 2 * HALO;
@@ -1037,13 +1033,11 @@ fn geometry_pass(
             for j in j0..j1 {
                 let (ny2, fy2) = row_extent(j, h);
                 let sy2 = stencil_y2(j, h);
-                // The left half's run and its mirror; computed: the left.
+                // The row's run (about the centre line: its left half's
+                // mirrored); computed: the left half.
                 let (i0, i1) = cols.covered(ny2);
-                let (run, left) = if i1 > i0 {
-                    ((i0, w - i0), (i0, (w - i0).min(wq)))
-                } else {
-                    ((i0, i0), (i0, i0))
-                };
+                let run = if i1 > i0 { (i0, w - i0) } else { (i0, i0) };
+                let left = left_half(run, wq);
                 covered[j - j0] = run;
                 inner[j - j0] = cols.interior(fy2, run);
                 let rr = j - j0 + HALO;
@@ -1096,7 +1090,6 @@ fn geometry_pass(
                     }
                 }
                 todo_rows.push((first, todo.len()));
-                runs.push((left, run));
             }
             // A row's pixel area, and whether the closed form's rounding is
             // within the bound there.
@@ -1109,7 +1102,8 @@ fn geometry_pass(
             for j in j0..j1 {
                 let fy2 = row_extent(j, h).1;
                 let span = (j - j0) * w..(j - j0 + 1) * w;
-                let (left, run) = runs[j - j0];
+                let run = covered[j - j0];
+                let left = left_half(run, wq);
                 let (a, b) = todo_rows[j - j0];
                 let (area, closed) = (area(j), closed(j));
                 for &i in &todo[a..b] {
@@ -1186,6 +1180,12 @@ fn geometry_pass(
         g.rows[j] = g.rows[h - 1 - j];
         g.inner[j] = g.inner[h - 1 - j];
     }
+}
+
+/// The part of a row's covered run (symmetric about the centre line) in
+/// the first `wq` columns: the columns the geometry pass computes.
+fn left_half(run: (usize, usize), wq: usize) -> (usize, usize) {
+    (run.0, run.1.min(wq).max(run.0))
 }
 
 /// The node pixels (i, j) of a square image's top-left quarter that the
