@@ -28,14 +28,14 @@ use glam::DVec3;
 /// Gauss–Legendre nodes and weights on [0, 1], order 5: exact for degree 9.
 /// Used where a highlight's breakpoints cut the pixel: measured, order 4
 /// there left errors up to 2e-4 next to n = 1000 lobes.
-const GL_T: [f64; 5] = [
+pub(super) const GL_T: [f64; 5] = [
     0.046_910_077_030_668,
     0.230_765_344_947_158_5,
     0.5,
     0.769_234_655_052_841_5,
     0.953_089_922_969_332,
 ];
-const GL_W: [f64; 5] = [
+pub(super) const GL_W: [f64; 5] = [
     0.118_463_442_528_094_5,
     0.239_314_335_249_683_2,
     0.284_444_444_444_444_4,

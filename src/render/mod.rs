@@ -8,6 +8,7 @@ pub mod export;
 mod film;
 mod frame;
 mod geometry;
+mod green;
 pub mod inspect;
 mod kernel;
 pub mod mesh;

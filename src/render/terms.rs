@@ -48,6 +48,7 @@ use super::adaptive::{
 use super::clip::clipped_diffuse_within;
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, lobe_bounds};
+use super::green;
 use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
 use super::terminator::TerminatorMask;
@@ -1267,8 +1268,7 @@ fn reverse_u8(dst: &mut [u8], src: &[u8]) {
 
 /// ∫₀ˣ∫₀ʸ √(1 − u² − v²) dv du for (x, y) inside the disk (signed: odd in
 /// x and in y), in closed form: see [`cap_volume_nonneg`].
-#[cfg(test)]
-fn cap_volume(x: f64, y: f64) -> f64 {
+pub(super) fn cap_volume(x: f64, y: f64) -> f64 {
     x.signum() * y.signum() * cap_volume_nonneg(x.abs(), y.abs())
 }
 
@@ -1345,7 +1345,7 @@ fn corner_moments_rows(xs: &[f64], ys: &[f64], out: &mut [[f64; 4]]) {
 /// (each value is below ⅓; its three arctangents are each within
 /// [`ATAN2_NONNEG_ERROR`](crate::shade::ATAN2_NONNEG_ERROR), weighted by at most ⅓, and the rest is a few
 /// ulp): divided by the pixel's area, the error of z̄ it allows.
-const CAP_ROUNDING: f64 = 4e-15;
+pub(super) const CAP_ROUNDING: f64 = 4e-15;
 
 /// Whether the plane a·N = 0 may cross the box of half sides (hx, hy) about
 /// the centre (cx, cy, cz) on the sphere (Taylor about the centre, as in
@@ -1496,6 +1496,7 @@ fn diffuse_bands<'a>(
     Some(
         move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
             let mut clipped = 0u64;
+            let (mut green_pixels, mut green_evaluations) = (0u64, 0u64);
             if s.cols.xc.len() != w {
                 s.cols.fill(w);
             }
@@ -1554,16 +1555,25 @@ fn diffuse_bands<'a>(
                             return;
                         }
                         // The clipped second-order rule where its bound is
-                        // within budget, nodes elsewhere.
+                        // within budget; elsewhere (mostly where the
+                        // terminator meets the rim) Green's theorem, and
+                        // nodes only where that is refused.
                         match clipped_diffuse_within(l64, sq, budget) {
                             Some((value, evaluations)) => {
                                 *v = value as f32;
                                 clipped += evaluations as u64;
                             }
-                            None => {
-                                hard.push((i, j, true));
-                                *v = 0.0;
-                            }
+                            None => match green::lit_average(l64, sq) {
+                                Some((value, evaluations)) => {
+                                    *v = value as f32;
+                                    green_pixels += 1;
+                                    green_evaluations += evaluations;
+                                }
+                                None => {
+                                    hard.push((i, j, true));
+                                    *v = 0.0;
+                                }
+                            },
                         }
                     });
                 });
@@ -1574,8 +1584,12 @@ fn diffuse_bands<'a>(
             for (&(i, j, _), a) in hard.iter().zip(&s.acc) {
                 out[j * w + i - base] = *a as f32;
             }
-            // A clipped pixel is one closed-form evaluation, not a hard pixel.
-            counters.add(samples + clipped, hard.len() as u64);
+            // A clipped pixel is one closed-form evaluation, not a hard
+            // pixel; one by Green's theorem is a hard pixel of a few.
+            counters.add(
+                samples + clipped + green_evaluations,
+                hard.len() as u64 + green_pixels,
+            );
             s.hard = hard;
         },
     )
