@@ -98,9 +98,13 @@ impl TerminatorMask {
             (s, c) = (s * cd + c * sd, c * cd - s * sd);
             let x = (p.x - x0) * ipw;
             let y = (y0 - p.y) * iph;
-            let j = (y.floor().max(0.0) as usize).min(h - 1);
-            let c0 = ((x - cols).floor().max(0.0) as usize).min(w - 1) / BLOCK;
-            let c1 = ((x + cols).floor().max(0.0) as usize).min(w - 1) / BLOCK;
+            // ⌊t⌋ clamped to 0..=n − 1, as t's truncation clamped: the two
+            // differ only for t in (−1, 0), where both clamp to 0 (and the
+            // truncation is one instruction, where ⌊·⌋ may be a call).
+            let index = |t: f64, n: usize| (t as isize).clamp(0, n as isize - 1) as usize;
+            let j = index(y, h);
+            let c0 = index(x - cols, w) / BLOCK;
+            let c1 = index(x + cols, w) / BLOCK;
             let row = &mut self.spare[j * words..(j + 1) * words];
             for b in c0..=c1 {
                 row[b / 64] |= 1 << (b % 64);
