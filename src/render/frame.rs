@@ -86,9 +86,10 @@ pub(crate) enum FrameLightKind {
 pub(crate) struct Lobe {
     /// The normal at the peak (N = H) as an image point (its x, y).
     pub peak: (f64, f64),
-    /// (R, φ₀): the polar form of the peak normal's (x, z), with z from
-    /// `peak`, for [`Lobe::row_reach`] (see [`Lobe::polar_xz`]).
-    pub peak_polar: (f64, f64),
+    /// (R, cos φ₀, sin φ₀): the polar form of the peak normal's (x, z),
+    /// with z from `peak`, for [`Lobe::row_reach`] (see
+    /// [`Lobe::polar_xz`]).
+    pub peak_polar: (f64, f64, f64),
     /// Beyond this image-plane distance from `peak` the specular factor is
     /// provably below `cull` (see `Frame::new`); `None`: no such bound.
     pub cull_radius: Option<f64>,
@@ -100,11 +101,17 @@ pub(crate) struct Lobe {
 }
 
 impl Lobe {
-    /// [`Lobe::peak_polar`] for a peak: a per-frame constant, so that the
-    /// per-row [`Lobe::row_reach`] costs one `acos` and two `cos`.
-    pub fn polar_xz((hx, hy): (f64, f64)) -> (f64, f64) {
+    /// [`Lobe::peak_polar`] for a peak, (R, cos φ₀, sin φ₀): a per-frame
+    /// constant, so that the per-row [`Lobe::row_reach`] costs a square
+    /// root and no trigonometry.
+    pub fn polar_xz((hx, hy): (f64, f64)) -> (f64, f64, f64) {
         let hz = (1.0 - hx * hx - hy * hy).max(0.0).sqrt();
-        (hx.hypot(hz), hz.atan2(hx))
+        let r = hx.hypot(hz);
+        if r > 0.0 {
+            (r, hx / r, hz / r)
+        } else {
+            (0.0, 1.0, 0.0)
+        }
     }
 
     /// The x-interval of the sphere's row at height y where the factor can
@@ -120,7 +127,7 @@ impl Lobe {
     /// (H_x, H_z): an interval of φ, hence of x.
     pub fn row_reach(&self, r: f64, y: f64) -> Option<(f64, f64)> {
         let hy = self.peak.1;
-        let (big_r, phi0) = self.peak_polar;
+        let (big_r, cos0, sin0) = self.peak_polar;
         let a = (1.0 - y * y).max(0.0).sqrt();
         let rhs = (1.0 - 0.5 * r * r) - y * hy;
         if a * big_r <= 1e-12 {
@@ -131,12 +138,14 @@ impl Lobe {
         if q > 1.0 {
             return None;
         }
-        let half = q.max(-1.0).acos();
-        let (lo, hi) = (
-            (phi0 - half).max(0.0),
-            (phi0 + half).min(std::f64::consts::PI),
-        );
-        (lo <= hi).then(|| (a * hi.cos(), a * lo.cos()))
+        // φ ∈ [φ₀ − h, φ₀ + h] ∩ [0, π] with cos h = q: the ends' cosines
+        // by the angle-sum formulas, 1 where φ₀ − h < 0 (h > φ₀, that is
+        // q < cos φ₀) and −1 where φ₀ + h > π (q < −cos φ₀).
+        let q = q.max(-1.0);
+        let s = ((1.0 - q) * (1.0 + q)).sqrt();
+        let at_lo = if q < cos0 { 1.0 } else { cos0 * q + sin0 * s };
+        let at_hi = if q < -cos0 { -1.0 } else { cos0 * q - sin0 * s };
+        Some((a * at_hi, a * at_lo))
     }
 
     /// The index range of the centres x = x0 + k·dx, k ∈ [0, n), of the
