@@ -168,9 +168,21 @@ impl Lobe {
             Some((ca, cb)) => (xa, xb) = (xa.max(ca - dx), xb.min(cb + dx)),
             None => return Some((0, 0)),
         }
-        let k0 = ((xa - x0) / dx).ceil().max(0.0);
-        let k1 = ((xb - x0) / dx).floor() + 1.0;
-        let (k0, k1) = (k0.min(n as f64) as usize, k1.clamp(0.0, n as f64) as usize);
+        // ⌈ta⌉ and ⌊tb⌋ + 1, clamped to 0..=n, by truncation (⌈·⌉ and
+        // ⌊·⌋ may be calls into libm here): for t ≥ 0 the truncation is
+        // ⌊t⌋, and below 0 both ends clamp to 0 (as NaN does).
+        let (ta, tb) = ((xa - x0) / dx, (xb - x0) / dx);
+        let k0 = if ta > 0.0 {
+            let k = ta.min(n as f64) as usize;
+            (k + usize::from((k as f64) < ta)).min(n)
+        } else {
+            0
+        };
+        let k1 = if tb >= 0.0 {
+            (tb.min(n as f64) as usize + 1).min(n)
+        } else {
+            0
+        };
         Some((k0, k1.max(k0)))
     }
 }

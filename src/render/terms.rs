@@ -753,13 +753,15 @@ impl Columns {
     /// half), clamped to 0..=mid: the starting guess of the searches
     /// below, which do not rely on its being right.
     fn column_at(&self, d: f64) -> usize {
-        let i = ((EXTENT - d) / self.pw - 0.5).ceil();
-        if i.is_finite() && i > 0.0 {
-            (i as usize).min(self.mid)
-        } else if i > 0.0 {
-            self.mid
-        } else {
+        let t = (EXTENT - d) / self.pw - 0.5;
+        if t.is_nan() || t <= 0.0 {
             0
+        } else if t.is_finite() {
+            // ⌈t⌉ by truncation (⌈·⌉ may be a call into libm here).
+            let k = t as usize;
+            (k + usize::from((k as f64) < t)).min(self.mid)
+        } else {
+            self.mid
         }
     }
 }
