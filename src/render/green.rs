@@ -116,6 +116,13 @@ fn circle_line(ab: DVec2, k: f64) -> Option<[DVec2; 2]> {
     Some([foot + along, foot - along])
 }
 
+/// Half the unit circle's chord at coordinate t, √(1 − t²) (as
+/// (1 − t)(1 + t), exact to rounding near |t| = 1), where |t| < 1.
+#[inline]
+fn half_chord(t: f64) -> Option<f64> {
+    (t.abs() < 1.0).then(|| ((1.0 - t) * (1.0 + t)).sqrt())
+}
+
 /// (1/A)·∫ max(0, N·l) over the part of the pixel square (x0, x1, y0, y1)
 /// inside the disk, l a unit vector: exact up to the terminator's five-node
 /// rule and rounding, and the number of evaluations it took (nodes and
@@ -200,12 +207,13 @@ fn lit_average_by_rows(l: DVec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> Opti
         }
     }
 
-    // The sides x = x0 (run downward) and x = x1 (upward).
+    // The sides x = x0 (run downward) and x = x1 (upward), where they
+    // meet the disk: up to their half chords, which also cut the rim.
+    let chords = [half_chord(x0), half_chord(x1)];
     for (side, (xe, sign)) in [(x0, -1.0), (x1, 1.0)].into_iter().enumerate() {
-        if xe.is_nan() || xe.abs() >= 1.0 {
+        let Some(chord) = chords[side] else {
             continue;
-        }
-        let chord = ((1.0 - xe) * (1.0 + xe)).sqrt();
+        };
         let (lo, hi) = (y0.max(-chord), y1.min(chord));
         if lo.is_nan() || hi.is_nan() || lo >= hi {
             continue;
@@ -239,16 +247,14 @@ fn lit_average_by_rows(l: DVec3, (x0, x1, y0, y1): (f64, f64, f64, f64)) -> Opti
             rim.push(pseudo_angle(p), p);
         }
     };
-    for xe in [x0, x1] {
-        if xe.abs() < 1.0 {
-            let y = ((1.0 - xe) * (1.0 + xe)).sqrt();
+    for (xe, chord) in [x0, x1].into_iter().zip(chords) {
+        if let Some(y) = chord {
             cut(DVec2::new(xe, y));
             cut(DVec2::new(xe, -y));
         }
     }
     for ye in [y0, y1] {
-        if ye.abs() < 1.0 {
-            let x = ((1.0 - ye) * (1.0 + ye)).sqrt();
+        if let Some(x) = half_chord(ye) {
             cut(DVec2::new(x, ye));
             cut(DVec2::new(-x, ye));
         }
