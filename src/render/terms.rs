@@ -12,9 +12,9 @@
 //!
 //! - Geometry (the image size and the error bound only): c and the mean
 //!   normal m = (1/area)·∫ N over the covered part. Inside, x and y are
-//!   linear, so m = (x_c, y_c, z̄) with z̄ from the smooth-pixel rule on the
-//!   centre values of z; near and on the rim, where that rule's estimate
-//!   is too large, c and ∫x, ∫y, ∫z in closed form from the pixel's four
+//!   linear, so m = (x_c, y_c, z̄) with z̄ from the box average's expansion
+//!   in z's exact derivatives at the centre ([`MeanZ`]); near and on the
+//!   rim, where its h⁴ term is too large, c and ∫x, ∫y, ∫z in closed form from the pixel's four
 //!   corners ([`corner_moments`]).
 //! - D̄_l (geometry and L_l): where the terminator does not cross the pixel,
 //!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
@@ -687,17 +687,81 @@ fn stencil_row(
     }
 }
 
-/// Centre values of z = √(1 − x² − y²) along row `j` (0 outside the
-/// disk), into `out`, from the centres' x (see [`centre_row_x`]).
+/// The box average of z = √(1 − x² − y²) over a pw×ph pixel from the
+/// derivatives at its centre (s = 1 − x² − y², z = √s):
+///
+///   z̄ = z + (pw²·z_xx + ph²·z_yy)/24
+///        + (pw⁴·z_xxxx + ph⁴·z_yyyy)/1920 + pw²·ph²·z_xxyy/576 + O(h⁶)
+///
+/// with z_xx = −(1 − y²)/z³, z_yy = −(1 − x²)/z³,
+/// z_xxxx = −3(1 − y²)(s + 5x²)/z⁷, z_yyyy = −3(1 − x²)(s + 5y²)/z⁷ and
+/// z_xxyy = (2x⁴ + 2y⁴ − 11x²y² − x² − y² − 1)/z⁷. The same expansion as
+/// the smooth-pixel rule's, with the derivatives exact instead of
+/// differenced from centre values: no grid of z, and the h⁴ term, the
+/// error estimate, is the expansion's own.
+struct MeanZ {
+    /// pw²/24 and ph²/24.
+    c2: (f32, f32),
+    /// −3·pw⁴/1920, −3·ph⁴/1920 and pw²·ph²/576.
+    c4: (f32, f32, f32),
+}
+
+impl MeanZ {
+    fn new((pw, ph): (f64, f64)) -> Self {
+        let (pw2, ph2) = (pw * pw, ph * ph);
+        Self {
+            c2: ((pw2 / 24.0) as f32, (ph2 / 24.0) as f32),
+            c4: (
+                (-3.0 * pw2 * pw2 / 1920.0) as f32,
+                (-3.0 * ph2 * ph2 / 1920.0) as f32,
+                (pw2 * ph2 / 576.0) as f32,
+            ),
+        }
+    }
+}
+
+/// [`MeanZ`] along one row at height `y` for the columns `cols` (centres
+/// `xs`): z̄ into `value` (floored at 0), |h⁴ term| into `err`; the other
+/// columns are left as they are. The columns' pixels must lie inside the
+/// disk (s > 0 at every centre).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
     "x86_64+sse4.1",
 ))]
-fn z_row(xs: &[f32], h: usize, j: usize, out: &mut [f32]) {
-    let y = y_edge(j as f64 + 0.5, h) as f32;
-    for (z, &x) in out.iter_mut().zip(xs) {
-        *z = (1.0 - x * x - y * y).max(0.0).sqrt();
+fn mean_z_row(
+    rule: &MeanZ,
+    (xs, y): (&[f32], f32),
+    (c0, c1): (usize, usize),
+    value: &mut [f32],
+    err: &mut [f32],
+) {
+    let c1 = c1.min(xs.len()).min(value.len()).min(err.len());
+    if c0 >= c1 {
+        return;
+    }
+    let (xs, value, err) = (&xs[c0..c1], &mut value[c0..c1], &mut err[c0..c1]);
+    let yy = y * y;
+    let one_y = 1.0 - yy;
+    let (c2x, c2y) = rule.c2;
+    let (c4x, c4y, c4xy) = rule.c4;
+    for k in 0..xs.len() {
+        let xx = xs[k] * xs[k];
+        // (Sums symmetric in x² and y², so that a square image's z̄ is
+        // symmetric about the diagonal to the bit.)
+        let s = (1.0 - (xx + yy)).max(0.0);
+        let z = s.sqrt();
+        let iz = 1.0 / z;
+        let iz3 = iz * iz * iz;
+        let iz7 = iz3 * iz3 * iz;
+        let one_x = 1.0 - xx;
+        let second = -(c2x * one_y + c2y * one_x) * iz3;
+        let fourth = c4x * one_y * (s + 5.0 * xx)
+            + c4y * one_x * (s + 5.0 * yy)
+            + c4xy * (2.0 * (xx * xx + yy * yy) - 11.0 * (xx * yy) - (xx + yy) - 1.0);
+        let h4 = fourth * iz7;
+        value[k] = (z + second + h4).max(0.0);
+        err[k] = h4.abs();
     }
 }
 
@@ -906,7 +970,7 @@ fn stencil_inside(x2: [f64; 3], y2: [f64; 3]) -> bool {
 const NEEDS_NODES: u8 = 2;
 
 /// One row of the geometry pass over the covered columns i0..i1, all but
-/// the node pixels: c and the stencil flag from the smooth rule's error
+/// the node pixels: c and the stencil flag from [`MeanZ`]'s error
 /// estimate `err` (m_z is the rule's value, written by it; m_x and m_y are
 /// not stored there, see [`Geometry`]); `flag` gets [`NEEDS_NODES`] where
 /// the pixel needs nodes instead (1 where the stencil is inside, else 0).
@@ -980,8 +1044,8 @@ fn geometry_pass(
     g.deep.resize(n, 0);
     g.rows.resize(h, (0, 0));
     g.inner.resize(h, (0, 0));
-    // The z grid reaches the stencil's halo beyond the quarter's columns.
-    let gw = (wq + HALO).min(w);
+    // The columns the rule's rows cover: the quarter's.
+    let gw = wq;
     let mut bands: Vec<_> = g
         .cov
         .chunks_mut(BAND * w)
@@ -1000,12 +1064,10 @@ fn geometry_pass(
             let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
             let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
             let Scratch {
-                grid,
                 breaks,
                 cols,
                 err,
                 corners,
-                xs,
                 skipped,
                 todo,
                 todo_rows,
@@ -1018,20 +1080,9 @@ fn geometry_pass(
             todo_rows.clear();
             let j0 = band * BAND;
             let j1 = (j0 + BAND).min(hq);
-            let rows = j1 - j0 + 2 * HALO;
-            grid.resize(rows * gw, 0.0);
             err.resize(gw, 0.0);
-            centre_row_x(x_edge(0.5, w), pixel_size(w, h).0, gw, xs);
-            for rr in 0..rows {
-                let jj = (j0 + rr) as isize - HALO as isize;
-                let row = &mut grid[rr * gw..(rr + 1) * gw];
-                if jj >= 0 && (jj as usize) < h {
-                    z_row(xs, h, jj as usize, row);
-                } else {
-                    row.fill(0.0);
-                }
-            }
-            let mut samples = (rows * gw) as u64;
+            let rule = MeanZ::new(pixel_size(w, h));
+            let mut samples = 0u64;
             let mut hard = 0u64;
             for j in j0..j1 {
                 let (ny2, fy2) = row_extent(j, h);
@@ -1043,7 +1094,6 @@ fn geometry_pass(
                 let left = left_half(run, wq);
                 covered[j - j0] = run;
                 inner[j - j0] = cols.interior(fy2, run);
-                let rr = j - j0 + HALO;
                 let span = (j - j0) * w..(j - j0 + 1) * w;
                 let rows_ok = j >= HALO && j + HALO < h;
                 let deep_run = if rows_ok {
@@ -1055,14 +1105,15 @@ fn geometry_pass(
                 // inside the disk: only there is the rule's value kept
                 // (`geometry_row`; elsewhere in the covered run nodes set
                 // it, and outside it m_z is not read).
-                stencil_row(
-                    grid,
-                    gw,
-                    rr,
+                let y = y_edge(j as f64 + 0.5, h) as f32;
+                mean_z_row(
+                    &rule,
+                    (&cols.xc[..gw], y),
                     deep_run,
                     &mut mz[span.start..span.start + gw],
                     err,
                 );
+                samples += (deep_run.1 - deep_run.0) as u64;
                 geometry_row(
                     tol,
                     err,
@@ -3018,6 +3069,79 @@ mod tests {
         kept.invalidate();
         kept.render_into(&s, &RenderSettings::new(200, 180), &mut film);
         assert_eq!(kept.last_passes().specular, 2);
+    }
+
+    /// [`MeanZ`] against the closed-form volume under the sphere, at every
+    /// pixel of the top-left quarter wholly inside the disk, square and
+    /// oblong images from 16 to 4096 pixels: off by no more than its h⁴
+    /// term (what the geometry pass takes as the error; what remains is
+    /// O(h⁶)) plus the rounding in f32: of s = 1 − x² − y² (a few 2⁻²⁴,
+    /// so z's by 2⁻²⁴/z, doubled) and of the sum (four units of 2⁻²⁴).
+    #[test]
+    fn mean_z_is_the_box_average_of_z() {
+        for (w, h) in [
+            (16, 16),
+            (64, 64),
+            (255, 255),
+            (300, 200),
+            (512, 512),
+            (1024, 1024),
+            (4096, 4096),
+        ] {
+            let rule = MeanZ::new(pixel_size(w, h));
+            let xs: Vec<f32> = (0..w.div_ceil(2))
+                .map(|i| x_edge(i as f64 + 0.5, w) as f32)
+                .collect();
+            let (mut value, mut err) = (vec![0.0f32; xs.len()], vec![0.0f32; xs.len()]);
+            let (mut checked, mut worst) = (0, 0.0f64);
+            let mut quarter = Vec::new();
+            for j in 0..h.div_ceil(2) {
+                let y = y_edge(j as f64 + 0.5, h) as f32;
+                mean_z_row(&rule, (&xs, y), (0, xs.len()), &mut value, &mut err);
+                quarter.extend_from_slice(&value);
+                for i in 0..xs.len() {
+                    let (x0, x1, y0, y1) = square(i, j, w, h);
+                    if far2(
+                        0.5 * (x0 + x1),
+                        0.5 * (y0 + y1),
+                        0.5 * (x1 - x0),
+                        0.5 * (y1 - y0),
+                    ) >= 1.0
+                    {
+                        continue;
+                    }
+                    let area = (x1 - x0) * (y1 - y0);
+                    let exact = ((cap_volume(x1, y1) - cap_volume(x0, y1))
+                        - (cap_volume(x1, y0) - cap_volume(x0, y0)))
+                        / area;
+                    let z = f64::from(xs[i]).mul_add(-f64::from(xs[i]), 1.0)
+                        - f64::from(y) * f64::from(y);
+                    let rounding = 2f64.powi(-24) * (2.0 / z.sqrt() + 4.0) + CAP_ROUNDING / area;
+                    let off = (f64::from(value[i]) - exact).abs();
+                    let bound = f64::from(err[i]) + rounding;
+                    assert!(
+                        off <= bound,
+                        "{w}×{h} pixel ({i}, {j}): z̄ {} exact {exact} off {off:e} > {bound:e}",
+                        value[i]
+                    );
+                    worst = worst.max(off / bound);
+                    checked += 1;
+                }
+            }
+            eprintln!("{w}×{h}: {checked} pixels, worst {worst:.3} of the bound");
+            assert!(checked > 0);
+            if w == h {
+                // Symmetric about the diagonal to the bit.
+                let q = w.div_ceil(2);
+                for (i, j) in (0..q).flat_map(|i| (0..q).map(move |j| (i, j))) {
+                    assert_eq!(
+                        quarter[j * q + i].to_bits(),
+                        quarter[i * q + j].to_bits(),
+                        "{w}² ({i}, {j})"
+                    );
+                }
+            }
+        }
     }
 
     /// The closed-form volume under the sphere against a fine Gauss–Legendre
