@@ -1654,12 +1654,12 @@ fn diffuse_bands<'a>(
 fn for_each_set(flag: &[u8], mut f: impl FnMut(usize)) {
     let mut words = flag.chunks_exact(8);
     for (at, word) in (0..).step_by(8).zip(&mut words) {
-        if word.iter().fold(0, |a, &b| a | b) != 0 {
-            for (k, &b) in (at..).zip(word) {
-                if b != 0 {
-                    f(k);
-                }
-            }
+        // One load and one test for eight bytes; the set ones in order.
+        let mut bits = u64::from_le_bytes(word.try_into().expect("eight bytes"));
+        while bits != 0 {
+            let byte = (bits.trailing_zeros() / 8) as usize;
+            f(at + byte);
+            bits &= !(0xff << (8 * byte));
         }
     }
     let rest = words.remainder();
