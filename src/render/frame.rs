@@ -188,7 +188,7 @@ impl Lobe {
 }
 
 /// Everything a render needs that is constant over the frame.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct Frame {
     pub width: usize,
     pub height: usize,
@@ -199,6 +199,23 @@ pub(crate) struct Frame {
     pub shininess: f32,
     pub lights: Vec<FrameLight>,
     pub tolerance: f32,
+}
+
+impl Clone for Frame {
+    fn clone(&self) -> Self {
+        Self {
+            lights: self.lights.clone(),
+            ..*self
+        }
+    }
+
+    /// Reuses the lights' allocation (a frame is copied into the one-light
+    /// frames on every from-scratch render).
+    fn clone_from(&mut self, source: &Self) {
+        let mut lights = std::mem::take(&mut self.lights);
+        lights.clone_from(&source.lights);
+        *self = Self { lights, ..*source };
+    }
 }
 
 /// The view direction of the lab sphere's orthographic camera.

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 /// the lab-sphere renderer; everything else (another view, a spot light,
 /// the ground plane, an ellipsoid, a mesh, a bump map) by the toolbox
 /// renderer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct Scene {
@@ -46,6 +46,31 @@ pub struct Scene {
     /// Point and spot lights fall off as 1/d², with d taken as at least
     /// [`crate::shade::MIN_LIGHT_DISTANCE`] (so the factor is ≤ 10¹²).
     pub attenuation: bool,
+}
+
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        Self {
+            lights: self.lights.clone(),
+            object: self.object.clone(),
+            ..*self
+        }
+    }
+
+    /// Reuses the allocations (the renderer keeps a copy of the scene it
+    /// last prepared, updated on every frame that changes it). The other
+    /// fields are `Copy`: a field that is not fails to compile here.
+    fn clone_from(&mut self, source: &Self) {
+        let mut lights = std::mem::take(&mut self.lights);
+        lights.clone_from(&source.lights);
+        let mut object = std::mem::take(&mut self.object);
+        object.clone_from(&source.object);
+        *self = Self {
+            lights,
+            object,
+            ..*source
+        };
+    }
 }
 
 impl Default for Scene {

@@ -1046,187 +1046,197 @@ fn geometry_pass(
     g.inner.resize(h, (0, 0));
     // The columns the rule's rows cover: the quarter's.
     let gw = wq;
-    let mut bands: Vec<_> = g
-        .cov
-        .chunks_mut(BAND * w)
-        .zip(g.mx.chunks_mut(BAND * w))
-        .zip(g.my.chunks_mut(BAND * w))
-        .zip(g.mz.chunks_mut(BAND * w))
-        .zip(g.deep.chunks_mut(BAND * w))
-        .zip(g.rows[..hq].chunks_mut(BAND))
-        .zip(g.inner[..hq].chunks_mut(BAND))
-        .map(|((((((c, x), y), z), d), r), e)| (c, x, y, z, d, r, e))
-        .collect();
-    bands
-        .par_iter_mut()
+    // Zipped in place, not collected: no allocation per frame.
+    g.cov
+        .par_chunks_mut(BAND * w)
+        .zip(g.mx.par_chunks_mut(BAND * w))
+        .zip(g.my.par_chunks_mut(BAND * w))
+        .zip(g.mz.par_chunks_mut(BAND * w))
+        .zip(g.deep.par_chunks_mut(BAND * w))
+        .zip(g.rows[..hq].par_chunks_mut(BAND))
+        .zip(g.inner[..hq].par_chunks_mut(BAND))
         .enumerate()
-        .for_each(|(band, (cov, mx, my, mz, deep, covered, inner))| {
-            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
-            let Scratch {
-                breaks,
-                cols,
-                err,
-                corners,
-                skipped,
-                todo,
-                todo_rows,
-                ..
-            } = &mut *s;
-            if cols.xc.len() != w {
-                cols.fill(w);
-            }
-            todo.clear();
-            todo_rows.clear();
-            let j0 = band * BAND;
-            let j1 = (j0 + BAND).min(hq);
-            err.resize(gw, 0.0);
-            let rule = MeanZ::new(pixel_size(w, h));
-            let mut samples = 0u64;
-            let mut hard = 0u64;
-            for j in j0..j1 {
-                let (ny2, fy2) = row_extent(j, h);
-                let sy2 = stencil_y2(j, h);
-                // The row's run (about the centre line: its left half's
-                // mirrored); computed: the left half.
-                let (i0, i1) = cols.covered(ny2);
-                let run = if i1 > i0 { (i0, w - i0) } else { (i0, i0) };
-                let left = left_half(run, wq);
-                covered[j - j0] = run;
-                inner[j - j0] = cols.interior(fy2, run);
-                let span = (j - j0) * w..(j - j0 + 1) * w;
-                let rows_ok = j >= HALO && j + HALO < h;
-                let deep_run = if rows_ok {
-                    cols.deep(sy2, left)
-                } else {
-                    (left.0, left.0)
-                };
-                // z̄ straight into the row's m_z, where the stencil lies
-                // inside the disk: only there is the rule's value kept
-                // (`geometry_row`; elsewhere in the covered run nodes set
-                // it, and outside it m_z is not read).
-                let y = y_edge(j as f64 + 0.5, h) as f32;
-                mean_z_row(
-                    &rule,
-                    (&cols.xc[..gw], y),
-                    deep_run,
-                    &mut mz[span.start..span.start + gw],
+        .for_each(
+            |(band, ((((((cov, mx), my), mz), deep), covered), inner))| {
+                let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+                let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                let Scratch {
+                    breaks,
+                    cols,
                     err,
-                );
-                samples += (deep_run.1 - deep_run.0) as u64;
-                geometry_row(
-                    tol,
-                    err,
-                    &mut cov[span.clone()],
-                    &mut deep[span.clone()],
-                    left,
-                    deep_run,
-                );
-                // The node pixels, found eight flags at a time (they lie
-                // in the ring near the rim, a few in a row): integrated
-                // below, once every row's are known.
-                let flags = span.start + left.0..span.start + left.1;
-                let mut next = left.0;
-                let first = todo.len();
-                while next < left.1 {
-                    let i = left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
-                    if i >= left.1 {
-                        break;
-                    }
-                    next = i + 1;
-                    let deep_stencil =
-                        rows_ok && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
-                    deep[span.start + i] = u8::from(deep_stencil);
-                    if w == h && i > j {
-                        skipped.push((i, j));
-                    } else {
-                        todo.push(i);
-                    }
+                    corners,
+                    skipped,
+                    todo,
+                    todo_rows,
+                    ..
+                } = &mut *s;
+                if cols.xc.len() != w {
+                    cols.fill(w);
                 }
-                todo_rows.push((first, todo.len()));
-            }
-            // A row's pixel area, and whether the closed form's rounding is
-            // within the bound there.
-            let area =
-                |j: usize| pixel_size(w, h).0 * (y_edge(j as f64, h) - y_edge(j as f64 + 1.0, h));
-            let closed = |j: usize| CAP_ROUNDING / area(j) <= f64::from(tol);
-            if (j0..j1).any(closed) {
-                corners.compute(todo, todo_rows, j0, (w, h));
-            }
-            for j in j0..j1 {
-                let fy2 = row_extent(j, h).1;
-                let span = (j - j0) * w..(j - j0 + 1) * w;
-                let run = covered[j - j0];
-                let left = left_half(run, wq);
-                let (a, b) = todo_rows[j - j0];
-                let (area, closed) = (area(j), closed(j));
-                for &i in &todo[a..b] {
-                    let p = span.start + i;
-                    let rim = cols.far2[i] + fy2 >= 1.0;
-                    hard += 1;
-                    if closed {
-                        // In closed form from the four corners: the covered
-                        // area and ∫x, ∫y, ∫z over it (edge j − j0 is the
-                        // row's top, the next its bottom).
-                        let (top, bottom) = (j - j0, j - j0 + 1);
-                        let (v00, v01) = (corners.get(bottom, i), corners.get(top, i));
-                        let (v10, v11) = (corners.get(bottom, i + 1), corners.get(top, i + 1));
-                        samples += 4;
-                        let m: [f64; 4] =
-                            std::array::from_fn(|k| ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area);
+                todo.clear();
+                todo_rows.clear();
+                let j0 = band * BAND;
+                let j1 = (j0 + BAND).min(hq);
+                err.resize(gw, 0.0);
+                let rule = MeanZ::new(pixel_size(w, h));
+                let mut samples = 0u64;
+                let mut hard = 0u64;
+                for j in j0..j1 {
+                    let (ny2, fy2) = row_extent(j, h);
+                    let sy2 = stencil_y2(j, h);
+                    // The row's run (about the centre line: its left half's
+                    // mirrored); computed: the left half.
+                    let (i0, i1) = cols.covered(ny2);
+                    let run = if i1 > i0 { (i0, w - i0) } else { (i0, i0) };
+                    let left = left_half(run, wq);
+                    covered[j - j0] = run;
+                    inner[j - j0] = cols.interior(fy2, run);
+                    let span = (j - j0) * w..(j - j0 + 1) * w;
+                    let rows_ok = j >= HALO && j + HALO < h;
+                    let deep_run = if rows_ok {
+                        cols.deep(sy2, left)
+                    } else {
+                        (left.0, left.0)
+                    };
+                    // z̄ straight into the row's m_z, where the stencil lies
+                    // inside the disk: only there is the rule's value kept
+                    // (`geometry_row`; elsewhere in the covered run nodes set
+                    // it, and outside it m_z is not read).
+                    let y = y_edge(j as f64 + 0.5, h) as f32;
+                    mean_z_row(
+                        &rule,
+                        (&cols.xc[..gw], y),
+                        deep_run,
+                        &mut mz[span.start..span.start + gw],
+                        err,
+                    );
+                    samples += (deep_run.1 - deep_run.0) as u64;
+                    geometry_row(
+                        tol,
+                        err,
+                        &mut cov[span.clone()],
+                        &mut deep[span.clone()],
+                        left,
+                        deep_run,
+                    );
+                    // The node pixels, found eight flags at a time (they lie
+                    // in the ring near the rim, a few in a row): integrated
+                    // below, once every row's are known.
+                    let flags = span.start + left.0..span.start + left.1;
+                    let mut next = left.0;
+                    let first = todo.len();
+                    while next < left.1 {
+                        let i =
+                            left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
+                        if i >= left.1 {
+                            break;
+                        }
+                        next = i + 1;
+                        let deep_stencil = rows_ok
+                            && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
+                        deep[span.start + i] = u8::from(deep_stencil);
+                        if w == h && i > j {
+                            skipped.push((i, j));
+                        } else {
+                            todo.push(i);
+                        }
+                    }
+                    todo_rows.push((first, todo.len()));
+                }
+                // A row's pixel area, and whether the closed form's rounding is
+                // within the bound there.
+                let area = |j: usize| {
+                    pixel_size(w, h).0 * (y_edge(j as f64, h) - y_edge(j as f64 + 1.0, h))
+                };
+                let closed = |j: usize| CAP_ROUNDING / area(j) <= f64::from(tol);
+                if (j0..j1).any(closed) {
+                    corners.compute(todo, todo_rows, j0, (w, h));
+                }
+                for j in j0..j1 {
+                    let fy2 = row_extent(j, h).1;
+                    let span = (j - j0) * w..(j - j0 + 1) * w;
+                    let run = covered[j - j0];
+                    let left = left_half(run, wq);
+                    let (a, b) = todo_rows[j - j0];
+                    let (area, closed) = (area(j), closed(j));
+                    for &i in &todo[a..b] {
+                        let p = span.start + i;
+                        let rim = cols.far2[i] + fy2 >= 1.0;
+                        hard += 1;
+                        if closed {
+                            // In closed form from the four corners: the covered
+                            // area and ∫x, ∫y, ∫z over it (edge j − j0 is the
+                            // row's top, the next its bottom).
+                            let (top, bottom) = (j - j0, j - j0 + 1);
+                            let (v00, v01) = (corners.get(bottom, i), corners.get(top, i));
+                            let (v10, v11) = (corners.get(bottom, i + 1), corners.get(top, i + 1));
+                            samples += 4;
+                            let m: [f64; 4] = std::array::from_fn(|k| {
+                                ((v11[k] - v01[k]) - (v10[k] - v00[k])) / area
+                            });
+                            if rim {
+                                (cov[p], mx[p], my[p]) =
+                                    (m[0].clamp(0.0, 1.0) as f32, m[1] as f32, m[2] as f32);
+                            } else {
+                                // x and y average to the centre's exactly.
+                                cov[p] = 1.0;
+                            }
+                            mz[p] = m[3] as f32;
+                            continue;
+                        }
+                        // Nodes: of the covered part for a rim pixel, of the whole
+                        // square (with the √ map toward the rim) otherwise.
+                        let mut a = [0.0f64; 4];
+                        let mut emit = |x: f64, y: f64, z: f64, wt: f64| {
+                            a[0] += wt;
+                            a[1] += wt * x;
+                            a[2] += wt * y;
+                            a[3] += wt * z;
+                            samples += 1;
+                        };
+                        let sq = square(i, j, w, h);
+                        if rim {
+                            hard_pixel_nodes(bare, sq, breaks, &mut emit);
+                        } else {
+                            uncrossed_pixel_nodes(bare, sq, &mut emit);
+                        }
+                        // Off the rim c = 1, and x and y average to the centre's
+                        // exactly (not stored, see `Geometry`).
                         if rim {
                             (cov[p], mx[p], my[p]) =
-                                (m[0].clamp(0.0, 1.0) as f32, m[1] as f32, m[2] as f32);
+                                (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32);
                         } else {
-                            // x and y average to the centre's exactly.
                             cov[p] = 1.0;
                         }
-                        mz[p] = m[3] as f32;
-                        continue;
+                        mz[p] = a[3] as f32;
                     }
-                    // Nodes: of the covered part for a rim pixel, of the whole
-                    // square (with the √ map toward the rim) otherwise.
-                    let mut a = [0.0f64; 4];
-                    let mut emit = |x: f64, y: f64, z: f64, wt: f64| {
-                        a[0] += wt;
-                        a[1] += wt * x;
-                        a[2] += wt * y;
-                        a[3] += wt * z;
-                        samples += 1;
-                    };
-                    let sq = square(i, j, w, h);
-                    if rim {
-                        hard_pixel_nodes(bare, sq, breaks, &mut emit);
-                    } else {
-                        uncrossed_pixel_nodes(bare, sq, &mut emit);
-                    }
-                    // Off the rim c = 1, and x and y average to the centre's
-                    // exactly (not stored, see `Geometry`).
-                    if rim {
-                        (cov[p], mx[p], my[p]) = (a[0].min(1.0) as f32, a[1] as f32, a[2] as f32);
-                    } else {
-                        cov[p] = 1.0;
-                    }
-                    mz[p] = a[3] as f32;
+                    // The right half: the left's mirror image (m_x and m_y on
+                    // the rim only).
+                    let right = (left.1, run.1);
+                    let rim_right = (left.1.max(inner[j - j0].1), run.1);
+                    mirror_right(&mut cov[span.clone()], right, 0);
+                    mirror_right(&mut mx[span.clone()], rim_right, 1 << 31);
+                    mirror_right(&mut my[span.clone()], rim_right, 0);
+                    mirror_right(&mut mz[span.clone()], right, 0);
+                    mirror_right_bytes(&mut deep[span.clone()], right);
                 }
-                // The right half: the left's mirror image (m_x and m_y on
-                // the rim only).
-                let right = (left.1, run.1);
-                let rim_right = (left.1.max(inner[j - j0].1), run.1);
-                mirror_right(&mut cov[span.clone()], right, 0);
-                mirror_right(&mut mx[span.clone()], rim_right, 1 << 31);
-                mirror_right(&mut my[span.clone()], rim_right, 0);
-                mirror_right(&mut mz[span.clone()], right, 0);
-                mirror_right_bytes(&mut deep[span.clone()], right);
-            }
-            counters.add(samples, hard);
-        });
+                counters.add(samples, hard);
+            },
+        );
     if w == h {
+        let mut total = 0;
         for slot in scratch {
             let mut s = slot.lock().unwrap_or_else(PoisonError::into_inner);
             let Scratch { skipped, cols, .. } = &mut *s;
             transpose_fix(g, w, cols, skipped);
+            total += skipped.len();
             skipped.clear();
+        }
+        // Room in every worker's list for the whole frame's, whichever
+        // bands it takes next time: no allocation in a warm frame.
+        for slot in scratch {
+            let mut s = slot.lock().unwrap_or_else(PoisonError::into_inner);
+            s.skipped.reserve(total);
         }
     }
     // The bottom half is the top's mirror image, read from there.
