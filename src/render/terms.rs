@@ -14,8 +14,8 @@
 //!   normal m = (1/area)·∫ N over the covered part. Inside, x and y are
 //!   linear, so m = (x_c, y_c, z̄) with z̄ from the box average's expansion
 //!   in z's exact derivatives at the centre ([`MeanZ`]); near and on the
-//!   rim, where its h⁴ term is too large, c and ∫x, ∫y, ∫z in closed form from the pixel's four
-//!   corners ([`corner_moments`]).
+//!   rim, where its h⁴ term is too large, c and ∫x, ∫y, ∫z in closed form
+//!   from the pixel's four corners ([`corner_moments`]).
 //! - D̄_l (geometry and L_l): where the terminator does not cross the pixel,
 //!   N·L_l keeps its sign there and D̄_l = max(0, m·L_l) exactly, so the
 //!   diffuse term costs a dot product per pixel; crossed pixels get nodes.
