@@ -168,22 +168,29 @@ impl Lobe {
             Some((ca, cb)) => (xa, xb) = (xa.max(ca - dx), xb.min(cb + dx)),
             None => return Some((0, 0)),
         }
-        // ⌈ta⌉ and ⌊tb⌋ + 1, clamped to 0..=n, by truncation (⌈·⌉ and
-        // ⌊·⌋ may be calls into libm here): for t ≥ 0 the truncation is
-        // ⌊t⌋, and below 0 both ends clamp to 0 (as NaN does).
+        // ⌈ta⌉ and ⌊tb⌋ + 1, clamped to 0..=n, by truncation (⌊·⌋ may be
+        // a call into libm here): for t ≥ 0 the truncation is ⌊t⌋, and
+        // below 0 both ends clamp to 0 (as NaN does).
         let (ta, tb) = ((xa - x0) / dx, (xb - x0) / dx);
-        let k0 = if ta > 0.0 {
-            let k = ta.min(n as f64) as usize;
-            (k + usize::from((k as f64) < ta)).min(n)
-        } else {
-            0
-        };
+        let k0 = ceil_clamped(ta, n);
         let k1 = if tb >= 0.0 {
             (tb.min(n as f64) as usize + 1).min(n)
         } else {
             0
         };
         Some((k0, k1.max(k0)))
+    }
+}
+
+/// ⌈t⌉ clamped to 0..=n (NaN: 0), by truncation: ⌈·⌉ may be a call into
+/// libm on the baseline target, the truncation is one instruction.
+#[inline]
+pub(crate) fn ceil_clamped(t: f64, n: usize) -> usize {
+    if t > 0.0 {
+        let k = t.min(n as f64) as usize;
+        (k + usize::from((k as f64) < t)).min(n)
+    } else {
+        0
     }
 }
 
@@ -437,6 +444,35 @@ pub(crate) fn lobe_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The truncation gives ⌈t⌉ clamped to 0..=n for every t: integers and
+    /// their neighbours, halves, the ends of the range and beyond it,
+    /// infinities and NaN.
+    #[test]
+    fn ceil_clamped_is_the_clamped_ceiling() {
+        for n in [0usize, 1, 7, 512] {
+            let mut ts = vec![
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                -0.0,
+                1e300,
+                -1e300,
+            ];
+            for k in -3..=(n as i64 + 3) {
+                let k = k as f64;
+                ts.extend([k, k + 0.5, k.next_up(), k.next_down()]);
+            }
+            for t in ts {
+                let want = if t.is_nan() {
+                    0
+                } else {
+                    t.ceil().clamp(0.0, n as f64) as usize
+                };
+                assert_eq!(ceil_clamped(t, n), want, "t = {t:e}, n = {n}");
+            }
+        }
+    }
 
     /// The cull radius is where the shader's factor falls to the cull
     /// level, exactly: in f64, over normals of the visible hemisphere, the

@@ -47,7 +47,7 @@ use super::adaptive::{
 };
 use super::clip::clipped_diffuse_within;
 use super::film::Film;
-use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, lobe_bounds};
+use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, ceil_clamped, lobe_bounds};
 use super::green;
 use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
 use super::renderer::{BAND, for_bands};
@@ -817,16 +817,7 @@ impl Columns {
     /// half), clamped to 0..=mid: the starting guess of the searches
     /// below, which do not rely on its being right.
     fn column_at(&self, d: f64) -> usize {
-        let t = (EXTENT - d) / self.pw - 0.5;
-        if t.is_nan() || t <= 0.0 {
-            0
-        } else if t.is_finite() {
-            // ⌈t⌉ by truncation (⌈·⌉ may be a call into libm here).
-            let k = t as usize;
-            (k + usize::from((k as f64) < t)).min(self.mid)
-        } else {
-            self.mid
-        }
+        ceil_clamped((EXTENT - d) / self.pw - 0.5, self.mid)
     }
 }
 
