@@ -135,6 +135,37 @@ impl TerminatorMask {
         self.bits[j * self.words + b / 64] >> (b % 64) & 1 == 1
     }
 
+    /// The columns of a..b in row `j` from the first marked block's to the
+    /// last's (clipped to a..b): every marked run of [`Self::runs`] lies
+    /// within it. Empty, at a, if none is marked.
+    pub fn hull(&self, j: usize, (a, b): (usize, usize)) -> (usize, usize) {
+        if a >= b {
+            return (a, a);
+        }
+        let row = &self.bits[j * self.words..(j + 1) * self.words];
+        let (first, last) = (a / BLOCK, (b - 1) / BLOCK);
+        // The lowest marked block ≥ first, then the highest ≤ last.
+        let words = &row[first / 64..=last / 64];
+        let at = |k: usize| (first / 64 + k) * 64;
+        let lo = words.iter().enumerate().find_map(|(k, &word)| {
+            let word = word & (u64::MAX << (first.max(at(k)) - at(k)));
+            (word != 0).then(|| at(k) + word.trailing_zeros() as usize)
+        });
+        let Some(lo) = lo.filter(|&lo| lo <= last) else {
+            return (a, a);
+        };
+        let hi = words
+            .iter()
+            .enumerate()
+            .rev()
+            .find_map(|(k, &word)| {
+                let word = word & (u64::MAX >> (63 - (last.min(at(k) + 63) - at(k))));
+                (word != 0).then(|| at(k) + 63 - word.leading_zeros() as usize)
+            })
+            .unwrap_or(lo);
+        ((lo * BLOCK).max(a), ((hi + 1) * BLOCK).min(b))
+    }
+
     /// Splits the columns a..b of row `j` into runs of marked and unmarked
     /// blocks, in order: `f(from, to, marked)`.
     pub fn runs(&self, j: usize, (a, b): (usize, usize), mut f: impl FnMut(usize, usize, bool)) {
@@ -262,7 +293,14 @@ mod tests {
         ] {
             mask.build(l, (w, 97), 2);
             for j in 0..97 {
-                for (a, b) in [(0, w), (3, w - 5), (w / 2, w / 2 + 1), (9, 9), (w - 1, w)] {
+                for (a, b) in [
+                    (0, w),
+                    (3, w - 5),
+                    (w / 2, w / 2 + 1),
+                    (9, 9),
+                    (w - 1, w),
+                    (w / 3, 2 * w / 3 + 1),
+                ] {
                     let mut at = a;
                     let mut last = None;
                     mask.runs(j, (a, b), |from, to, marked| {
@@ -275,6 +313,19 @@ mod tests {
                         (at, last) = (to, Some(marked));
                     });
                     assert_eq!(at, b.max(a), "runs cover {a}..{b}");
+                    // The hull: from the first marked run's start to the
+                    // last one's end.
+                    let mut hull: Option<(usize, usize)> = None;
+                    mask.runs(j, (a, b), |from, to, marked| {
+                        if marked {
+                            hull = Some((hull.map_or(from, |h| h.0), to));
+                        }
+                    });
+                    assert_eq!(
+                        mask.hull(j, (a, b)),
+                        hull.unwrap_or((a, a)),
+                        "{w} row {j} {a}..{b}"
+                    );
                 }
             }
         }

@@ -102,6 +102,10 @@ struct GeometryKey {
 struct DiffuseKey {
     geometry: GeometryKey,
     l: Vec3,
+    /// Whether D̄ is stored at every covered pixel (the recombination of
+    /// several lights reads it there), or only where `d_rows` says (see
+    /// [`LightTerms::d`]).
+    full: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -172,7 +176,17 @@ impl Geometry {
 #[derive(Debug, Default)]
 struct LightTerms {
     d_key: Option<DiffuseKey>,
+    /// D̄ over each row's covered columns, but for one light (a key not
+    /// `full`) only on the rim and over `d_rows`: elsewhere in the
+    /// interior D̄ = max(0, m·L) with m = (x_c, y_c, z̄) is one sum of
+    /// three products, taken again where it is recombined rather than
+    /// stored and read back (the same sum in the same order, so the same
+    /// bits).
     d: Vec<f32>,
+    /// Per row, the interior columns (within [`Geometry::inner`]) where
+    /// `d` holds D̄: those of the blocks the terminator comes near, from
+    /// the first to the last (see [`TerminatorMask::hull`]).
+    d_rows: Vec<(usize, usize)>,
     s_key: Option<SpecularKey>,
     s: Vec<f32>,
     /// Per band of [`BAND`] rows, the columns where `s` may be non-zero;
@@ -200,12 +214,16 @@ fn light_keys(
     geometry: GeometryKey,
     nl: f32,
 ) -> (Vec3, DiffuseKey, SpecularKey) {
+    // One light is recombined band by band (`recombine_band_one`), which
+    // takes D̄ in the interior from z̄; several by `recombine_span`, which
+    // reads it everywhere.
+    let full = frame.lights.len() != 1;
     let FrameLightKind::Directional { l, .. } = light.kind else {
         unreachable!("`covers` admits directional lights only")
     };
     (
         l,
-        DiffuseKey { geometry, l },
+        DiffuseKey { geometry, l, full },
         SpecularKey::new(frame, light, geometry, nl),
     )
 }
@@ -483,8 +501,9 @@ impl Terms {
             }
             // Both sized, used or not, so that the bands zip.
             terms.d.resize(n, 0.0);
+            terms.d_rows.resize(h, (0, 0));
             terms.s.resize(n, 0.0);
-            let (d, s) = (&mut terms.d, &mut terms.s);
+            let (d, d_rows, s) = (&mut terms.d, &mut terms.d_rows, &mut terms.s);
             let (s_cols, mask) = (&terms.s_cols, &terms.mask);
             let last_s_cols = &self.last_s_cols;
             // The columns each band rewrites (None: all).
@@ -502,28 +521,37 @@ impl Terms {
             };
             let rewritten = AtomicU64::new(0);
             let geo = &self.geometry;
-            let d_band = need_d.then(|| diffuse_bands(d_frame, (geo, mask), &counters));
+            let d_band = need_d.then(|| diffuse_bands(d_frame, (geo, mask), false, &counters));
             let s_band = need_s.then(|| spec.bands((geo, mask), s_cols, &counters));
             let scratch = &self.scratch;
             film.pixels_mut()[..n]
                 .par_chunks_mut(BAND * w)
                 .zip(d[..n].par_chunks_mut(BAND * w))
+                .zip(d_rows[..h].par_chunks_mut(BAND))
                 .zip(s[..n].par_chunks_mut(BAND * w))
                 .enumerate()
-                .for_each(|(band, ((out, d), s))| {
+                .for_each(|(band, (((out, d), d_rows), s))| {
                     let (j0, j1) = (band * BAND, ((band + 1) * BAND).min(h));
-                    {
-                        let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-                        let mut sc = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
-                        if let Some(Some(f)) = &d_band {
-                            f(d, j0, j1, &mut sc);
-                        }
-                        if let Some(Some(f)) = &s_band {
-                            f(s, j0, j1, &mut sc);
-                        }
+                    let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+                    let mut sc = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                    if let Some(Some(f)) = &d_band {
+                        f(DiffuseBand { d, rows: d_rows }, j0, j1, &mut sc);
+                    }
+                    if let Some(Some(f)) = &s_band {
+                        f(s, j0, j1, &mut sc);
+                    }
+                    if sc.cols.xc.len() != w {
+                        sc.cols.fill(w);
                     }
                     let cols = rewrite(band);
-                    let n = recombine_band_one(frame, geo, (d, s), (s_cols, j0), (band, cols), out);
+                    let n = recombine_band_one(
+                        frame,
+                        (geo, &sc.cols.xc),
+                        (d, d_rows, s),
+                        (s_cols, j0),
+                        (band, cols),
+                        out,
+                    );
                     rewritten.fetch_add(n as u64, Ordering::Relaxed);
                 });
             drop((d_band, s_band));
@@ -548,11 +576,12 @@ impl Terms {
             let (need_d, need_s) = terms.needs(light, d_key, s_key);
             if need_d {
                 terms.d.resize(n, 0.0);
+                terms.d_rows.resize(h, (0, 0));
                 terms.mask.build(l, (w, h), MASK_REACH);
                 diffuse_pass(
                     d_frame,
                     (&self.geometry, &terms.mask),
-                    &mut terms.d,
+                    (&mut terms.d, &mut terms.d_rows),
                     &self.scratch,
                     &counters,
                 );
@@ -1520,23 +1549,45 @@ fn crossing_row(
 fn diffuse_pass(
     frame: &Frame,
     (geo, mask): (&Geometry, &TerminatorMask),
-    d: &mut [f32],
+    (d, d_rows): (&mut [f32], &mut [(usize, usize)]),
     scratch: &[Mutex<Scratch>],
     counters: &Counters,
 ) {
-    if let Some(band) = diffuse_bands(frame, (geo, mask), counters) {
-        for_bands(d, frame.width, frame.height, scratch, band);
-    }
+    let (w, h) = (frame.width, frame.height);
+    let Some(band) = diffuse_bands(frame, (geo, mask), true, counters) else {
+        return;
+    };
+    d[..w * h]
+        .par_chunks_mut(BAND * w)
+        .zip(d_rows[..h].par_chunks_mut(BAND))
+        .enumerate()
+        .for_each(|(b, (out, rows))| {
+            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+            let j0 = b * BAND;
+            band(DiffuseBand { d: out, rows }, j0, (j0 + BAND).min(h), &mut s);
+        });
+}
+
+/// A band's part of a light's D̄ and of its stored columns (see
+/// [`LightTerms::d`]).
+struct DiffuseBand<'b> {
+    d: &'b mut [f32],
+    rows: &'b mut [Cols],
 }
 
 /// [`diffuse_pass`] a band at a time: the function that computes D̄ for
-/// the rows j0..j1 into the band's part of the buffer (`None`: the light
-/// is not directional).
+/// the rows j0..j1 into the band's part of the buffer, and each row's
+/// interior columns that it stored into the band's part of `d_rows`
+/// (`None`: the light is not directional). `full`: store D̄ at every
+/// covered pixel; otherwise only on the rim and where the terminator
+/// comes near (see [`LightTerms::d`]).
 fn diffuse_bands<'a>(
     frame: &'a Frame,
     (geo, mask): (&'a Geometry, &'a TerminatorMask),
+    full: bool,
     counters: &'a Counters,
-) -> Option<impl Fn(&mut [f32], usize, usize, &mut Scratch) + Sync + 'a> {
+) -> Option<impl Fn(DiffuseBand<'_>, usize, usize, &mut Scratch) + Sync + 'a> {
     let (w, h) = (frame.width, frame.height);
     let FrameLightKind::Directional { l, .. } = frame.lights[0].kind else {
         return None;
@@ -1548,7 +1599,11 @@ fn diffuse_bands<'a>(
     let budget = 0.5 * f64::from(geo.key.map_or(0.0, |k| k.tol));
     let l64 = l.as_dvec3().normalize();
     Some(
-        move |out: &mut [f32], j0: usize, j1: usize, s: &mut Scratch| {
+        move |band: DiffuseBand<'_>, j0: usize, j1: usize, s: &mut Scratch| {
+            let DiffuseBand {
+                d: out,
+                rows: d_rows,
+            } = band;
             let mut clipped = 0u64;
             let (mut green_pixels, mut green_evaluations) = (0u64, 0u64);
             if s.cols.xc.len() != w {
@@ -1572,6 +1627,14 @@ fn diffuse_bands<'a>(
                 // `Geometry::inner` holds them).
                 let js = if sy > 0.0 { j } else { h - 1 - j };
                 let (e0, e1) = geo.inner[j];
+                // The interior is stored only where the crossing test may
+                // overwrite it, unless `full`.
+                let (n0, n1) = if full {
+                    (e0, e1)
+                } else {
+                    mask.hull(j, (e0, e1))
+                };
+                d_rows[j - j0] = (n0, n1);
                 for (a, b) in [(i0, e0), (e1, i1)] {
                     diffuse_row(
                         lm,
@@ -1585,9 +1648,9 @@ fn diffuse_bands<'a>(
                 }
                 diffuse_row_interior(
                     lm,
-                    (&s.cols.xc[e0..e1], y_edge(js as f64 + 0.5, h) as f32),
-                    &geo.mz[at + e0..at + e1],
-                    &mut row[e0 - i0..e1 - i0],
+                    (&s.cols.xc[n0..n1], y_edge(js as f64 + 0.5, h) as f32),
+                    &geo.mz[at + n0..at + n1],
+                    &mut row[n0 - i0..n1 - i0],
                 );
                 // The crossing test only where the terminator comes near.
                 mask.runs(j, (i0, i1), |a, b, near| {
@@ -2189,10 +2252,13 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 
 /// One band of the recombination for one light: the film's rows j0.. (as
 /// many as `out` holds) from c, D̄ and S̄. The buffers `d` and `s` hold the
-/// rows from `origin` on (0 for whole buffers, j0 for a band's own).
-/// `only`: rewrite just these columns, the film holding the rest already.
-/// Returns the pixels written. Dispatched on the processor's features
-/// once a band; what it calls is inlined into it.
+/// rows from `origin` on (0 for whole buffers, j0 for a band's own), and
+/// `d_rows` the band's rows' stored interior columns; elsewhere in the
+/// interior D̄ is taken from z̄ and the centres `xc` (see
+/// [`LightTerms::d`]). `only`: rewrite just these columns, the film
+/// holding the rest already. Returns the pixels written. Dispatched on
+/// the processor's features once a band; what it calls is inlined into
+/// it.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -2200,15 +2266,18 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 ))]
 fn recombine_band_one(
     frame: &Frame,
-    geo: &Geometry,
-    (d, s): (&[f32], &[f32]),
+    (geo, xc): (&Geometry, &[f32]),
+    (d, d_rows, s): (&[f32], &[(usize, usize)], &[f32]),
     (s_cols, origin): (&[(usize, usize)], usize),
     (band, only): (usize, Option<(usize, usize)>),
     out: &mut [[f32; 3]],
 ) -> usize {
-    let w = frame.width;
+    let (w, h) = (frame.width, frame.height);
     let j0 = band * BAND;
     let fl = &frame.lights[0];
+    let FrameLightKind::Directional { l, .. } = fl.kind else {
+        unreachable!("`covers` admits directional lights only")
+    };
     let mut written = 0;
     for (r, row) in out.chunks_mut(w).enumerate() {
         let j = j0 + r;
@@ -2227,28 +2296,68 @@ fn recombine_band_one(
             }
         };
         if a < b {
-            let at = ((j - origin) * w, geo.stored_row(j, w).0, a);
-            recombine_one(frame, fl, geo, (d, s), (spec, inner), at, &mut row[a..b]);
+            let (geo_start, sy) = geo.stored_row(j, w);
+            // D̄ off the stored columns, as `diffuse_bands` would store it.
+            let js = if sy > 0.0 { j } else { h - 1 - j };
+            let lit = Lit {
+                xc,
+                mz: &geo.mz[geo_start..geo_start + w],
+                lm: Vec3::new(l.x, sy * l.y, l.z),
+                yc: y_edge(js as f64 + 0.5, h) as f32,
+            };
+            let at = ((j - origin) * w, geo_start, a);
+            let runs = [spec, inner, d_rows[r]];
+            recombine_one(frame, fl, geo, (d, s), (runs, lit), at, &mut row[a..b]);
             written += b - a;
         }
     }
     written
 }
 
+/// A run of columns, a..b.
+type Cols = (usize, usize);
+
+/// What D̄ is where it is not stored: max(0, m·L) with m = (x_c, y_c, z̄)
+/// of a row whose centres are `xc` and `mz` its stored z̄, in
+/// [`diffuse_row_interior`]'s order.
+#[derive(Clone, Copy)]
+struct Lit<'a> {
+    xc: &'a [f32],
+    mz: &'a [f32],
+    /// L, with L_y's sign the row's (see [`Geometry::stored_row`]).
+    lm: Vec3,
+    /// The stored row's centre y.
+    yc: f32,
+}
+
+/// Where a run of pixels takes D̄ from.
+#[derive(Clone, Copy)]
+enum Diffuse<'a> {
+    /// No diffuse term.
+    Off,
+    /// The buffer (as long as the run).
+    Stored(&'a [f32]),
+    /// From z̄: x_c and z̄ of the run (as long as it), L_x, y_c·L_y and
+    /// L_z.
+    Lit(&'a [f32], &'a [f32], (f32, f32, f32)),
+}
+
 /// [`recombine_span`] for one light, the common case: each pixel's three
 /// channels straight from c, D̄ and S̄ into the film, with no channel-major
 /// staging. The sums are formed in the same order, so the bits are the
-/// same.
+/// same. D̄ is read over the rim and the stored columns (n0, n1) of the
+/// interior (e0, e1), and taken from `lit` over the rest of it.
 #[inline(always)]
 fn recombine_one(
     frame: &Frame,
     fl: &FrameLight,
     geo: &Geometry,
     (d_buf, s_buf): (&[f32], &[f32]),
-    ((s0, s1), (e0, e1)): ((usize, usize), (usize, usize)),
+    (runs, lit): ([Cols; 3], Lit<'_>),
     (row_start, geo_start, i0): (usize, usize, usize),
     out: &mut [[f32; 3]],
 ) {
+    let [(s0, s1), (e0, e1), (n0, n1)] = runs;
     let n = out.len();
     let cov = &geo.cov[geo_start + i0..geo_start + i0 + n];
     let d = if fl.diffuse {
@@ -2264,17 +2373,27 @@ fn recombine_one(
     };
     let (k0, k1) = if fl.specular { rel((s0, s1)) } else { (0, 0) };
     let (c0, c1) = rel((e0, e1));
+    let (m0, m1) = rel((n0, n1));
     let base = (frame.background, frame.ambient);
     let (kd, ks) = (fl.kd, fl.ks);
-    let mut cuts = [0, k0, k1, c0, c1, n];
+    let yl = lit.yc * lit.lm.y;
+    let mut cuts = [0, k0, k1, c0, c1, m0, m1, n];
     cuts.sort_unstable();
     for seg in cuts.windows(2) {
         let (a, b) = (seg[0], seg[1]);
         if a >= b {
             continue;
         }
-        let c: &[f32] = if c0 <= a && b <= c1 { &[] } else { &cov[a..b] };
-        let dd = if d.is_empty() { d } else { &d[a..b] };
+        let interior = c0 <= a && b <= c1;
+        let c: &[f32] = if interior { &[] } else { &cov[a..b] };
+        let dd = if d.is_empty() {
+            Diffuse::Off
+        } else if interior && !(m0 <= a && b <= m1) {
+            let (p, q) = (i0 + a, i0 + b);
+            Diffuse::Lit(&lit.xc[p..q], &lit.mz[p..q], (lit.lm.x, yl, lit.lm.z))
+        } else {
+            Diffuse::Stored(&d[a..b])
+        };
         let ss = if k0 <= a && b <= k1 {
             &s_buf[row_start + i0 + a..row_start + i0 + b]
         } else {
@@ -2284,7 +2403,7 @@ fn recombine_one(
     }
 }
 
-/// One light's pixels: bg + c·(A − bg), plus kd ⊙ D̄ if `d` is not empty,
+/// One light's pixels: bg + c·(A − bg), plus kd ⊙ D̄ unless `d` is off,
 /// plus ks ⊙ S̄ if `s` is not empty (each as long as `out` otherwise);
 /// `cov` empty: c = 1 (the interior: bg + (A − bg), the same bits as
 /// reading a 1, without reading it).
@@ -2292,7 +2411,7 @@ fn recombine_one(
 fn recombine_run(
     (bg, a): ([f32; 3], [f32; 3]),
     (kd, ks): ([f32; 3], [f32; 3]),
-    (cov, d, s): (&[f32], &[f32], &[f32]),
+    (cov, d, s): (&[f32], Diffuse<'_>, &[f32]),
     out: &mut [[f32; 3]],
 ) {
     let ab = [a[0] - bg[0], a[1] - bg[1], a[2] - bg[2]];
@@ -2328,7 +2447,7 @@ fn recombine_run(
 fn recombine_loops(
     base: impl Fn(usize) -> [f32; 3],
     (kd, ks): ([f32; 3], [f32; 3]),
-    ds: (&[f32], &[f32]),
+    ds: (Diffuse<'_>, &[f32]),
     out: &mut [[f32; 3]],
 ) {
     for_each_pixel(ds, out, |k, d, s| {
@@ -2343,7 +2462,7 @@ fn recombine_loops(
 fn recombine_grey(
     base: impl Fn(usize) -> f32,
     kds: (f32, f32),
-    ds: (&[f32], &[f32]),
+    ds: (Diffuse<'_>, &[f32]),
     out: &mut [[f32; 3]],
 ) {
     for_each_pixel(ds, out, |k, d, s| [add_terms(base(k), kds, (d, s)); 3]);
@@ -2356,40 +2475,50 @@ fn add_terms(b: f32, (kd, ks): (f32, f32), (d, s): (Option<f32>, Option<f32>)) -
     s.map_or(v, |s| v + ks * s)
 }
 
-/// `out[k] = px(k, D̄, S̄)` for every pixel, D̄ and S̄ given where their
-/// buffers cover `out` (`None` where they are empty): one loop for each
-/// of the four cases, so that none branches and each vectorises.
-#[allow(clippy::needless_range_loop)]
+/// `out[k] = px(k, D̄, S̄)` for every pixel, D̄ where `d` is not off, S̄
+/// where its buffer covers `out` (`None` where it is empty): one loop for
+/// each of the six cases, so that none branches and each vectorises.
 #[inline(always)]
 fn for_each_pixel(
-    (d, s): (&[f32], &[f32]),
+    (d, s): (Diffuse<'_>, &[f32]),
     out: &mut [[f32; 3]],
     px: impl Fn(usize, Option<f32>, Option<f32>) -> [f32; 3],
 ) {
     let n = out.len();
-    match (d.len() >= n, s.len() >= n) {
-        (true, true) => {
-            let (d, s) = (&d[..n], &s[..n]);
-            for k in 0..n {
-                out[k] = px(k, Some(d[k]), Some(s[k]));
-            }
-        }
-        (true, false) => {
+    match d {
+        Diffuse::Stored(d) => {
             let d = &d[..n];
-            for k in 0..n {
-                out[k] = px(k, Some(d[k]), None);
-            }
+            with_spec(s, out, |k| Some(d[k]), px);
         }
-        (false, true) => {
-            let s = &s[..n];
-            for k in 0..n {
-                out[k] = px(k, None, Some(s[k]));
-            }
+        Diffuse::Lit(xc, mz, (lx, yl, lz)) => {
+            let (xc, mz) = (&xc[..n], &mz[..n]);
+            // `diffuse_row_interior`'s sum, in its order.
+            let d = |k: usize| Some((xc[k] * lx + yl + mz[k] * lz).max(0.0));
+            with_spec(s, out, d, px);
         }
-        (false, false) => {
-            for k in 0..n {
-                out[k] = px(k, None, None);
-            }
+        Diffuse::Off => with_spec(s, out, |_| None, px),
+    }
+}
+
+/// [`for_each_pixel`]'s loops for one source of D̄: with S̄ if `s` covers
+/// `out`, without it otherwise.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn with_spec(
+    s: &[f32],
+    out: &mut [[f32; 3]],
+    d: impl Fn(usize) -> Option<f32>,
+    px: impl Fn(usize, Option<f32>, Option<f32>) -> [f32; 3],
+) {
+    let n = out.len();
+    if s.len() >= n {
+        let s = &s[..n];
+        for k in 0..n {
+            out[k] = px(k, d(k), Some(s[k]));
+        }
+    } else {
+        for k in 0..n {
+            out[k] = px(k, d(k), None);
         }
     }
 }
@@ -2564,7 +2693,38 @@ mod tests {
             let mut terms = Terms::default();
             let mut film = Film::new(w, h);
             terms.render(&frame, true, &mut film);
-            let (geo, lights) = (&terms.geometry, &terms.lights);
+            // One light's D̄ is stored off the interior and near the
+            // terminator only (the rest is taken from z̄ where it is
+            // recombined); the general recombination reads it everywhere,
+            // so it is given the whole buffer, as for several lights.
+            let Terms {
+                geometry: geo,
+                lights,
+                sub,
+                scratch,
+                ..
+            } = &mut terms;
+            if kd > 0.0 {
+                let skipped = (0..h)
+                    .filter(|&j| {
+                        let ((e0, e1), (n0, n1)) = (geo.inner[j], lights[0].d_rows[j]);
+                        assert!(e0 <= n0 && n0 <= n1 && n1 <= e1.max(e0), "row {j}");
+                        n1 - n0 < e1.saturating_sub(e0)
+                    })
+                    .count();
+                assert!(skipped > h / 2, "kd {kd}: {skipped} rows stored whole");
+            }
+            let t = &mut lights[0];
+            let rows = (&mut t.d[..], &mut t.d_rows[..]);
+            diffuse_pass(
+                &sub[0].0,
+                (geo, &t.mask),
+                rows,
+                scratch,
+                &Counters::default(),
+            );
+            assert_eq!(t.d_rows, geo.inner);
+            let (geo, lights) = (&*geo, &*lights);
             let mut acc = [[0.0f32; RECOMBINE_CHUNK]; 3];
             let mut general = vec![[0.0f32; 3]; w];
             let mut nonzero = 0;
@@ -3051,6 +3211,22 @@ mod tests {
                 film, fresh,
                 "{what}: the cached render differs from a fresh one"
             );
+        }
+        // From two lights to one and back, with the geometry kept (Σ kd
+        // stays within the same power of two): the first light's D̄ is
+        // stored whole for two (their recombination reads it everywhere)
+        // and in part for one, so each change recomputes it.
+        s.material.kd = 0.6;
+        s.lights[1].set_color(Vec3::splat(0.5));
+        kept.render_into(&s, &settings, &mut film);
+        let both = s.lights.clone();
+        for count in [1, 2] {
+            s.lights = both[..count].to_vec();
+            kept.render_into(&s, &settings, &mut film);
+            let passes = kept.last_passes();
+            assert!(!passes.geometry, "{count} lights: the geometry kept");
+            assert_eq!(passes.diffuse, count as u32, "{count} lights");
+            assert_eq!(film, super::super::render(&s, &settings), "{count} lights");
         }
         // A new size recomputes everything; so does `invalidate`. Going
         // back to the size before keeps its geometry (a drag's previews and
