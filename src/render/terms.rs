@@ -520,6 +520,12 @@ impl Terms {
                 })
             };
             let rewritten = AtomicU64::new(0);
+            // D̄ is stored off the terminator only when the light's terms
+            // are recomputed (a frame from scratch, or the light moving);
+            // when the whole film is recombined from the cached D̄ (kd, ka,
+            // the colours), likely again next frame as a slider moves, the
+            // rest of it is stored too, once.
+            let store_d = light.diffuse && !need_d && only_spec.is_none();
             let geo = &self.geometry;
             let d_band = need_d.then(|| diffuse_bands(d_frame, (geo, mask), false, &counters));
             let s_band = need_s.then(|| spec.bands((geo, mask), s_cols, &counters));
@@ -549,7 +555,7 @@ impl Terms {
                         (geo, &sc.cols.xc),
                         (d, d_rows, s),
                         (s_cols, j0),
-                        (band, cols),
+                        (band, cols, store_d),
                         out,
                     );
                     rewritten.fetch_add(n as u64, Ordering::Relaxed);
@@ -2256,7 +2262,9 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 /// `d_rows` the band's rows' stored interior columns; elsewhere in the
 /// interior D̄ is taken from z̄ and the centres `xc` (see
 /// [`LightTerms::d`]). `only`: rewrite just these columns, the film
-/// holding the rest already. Returns the pixels written. Dispatched on
+/// holding the rest already. `store`: D̄ is being reused (the film is
+/// rewritten from cached terms): store it over the whole interior. Returns
+/// the pixels written. Dispatched on
 /// the processor's features once a band; what it calls is inlined into
 /// it.
 #[multiversion::multiversion(targets(
@@ -2267,9 +2275,9 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 fn recombine_band_one(
     frame: &Frame,
     (geo, xc): (&Geometry, &[f32]),
-    (d, d_rows, s): (&[f32], &[(usize, usize)], &[f32]),
-    (s_cols, origin): (&[(usize, usize)], usize),
-    (band, only): (usize, Option<(usize, usize)>),
+    (d, d_rows, s): (&mut [f32], &mut [Cols], &[f32]),
+    (s_cols, origin): (&[Cols], usize),
+    (band, only, store): (usize, Option<Cols>, bool),
     out: &mut [[f32; 3]],
 ) -> usize {
     let (w, h) = (frame.width, frame.height);
@@ -2305,7 +2313,20 @@ fn recombine_band_one(
                 lm: Vec3::new(l.x, sy * l.y, l.z),
                 yc: y_edge(js as f64 + 0.5, h) as f32,
             };
-            let at = ((j - origin) * w, geo_start, a);
+            let row_start = (j - origin) * w;
+            if store {
+                // The rest of the interior's D̄ too, from now on: it is
+                // reused, and the next recombination reads it.
+                let ((e0, e1), (n0, n1)) = (inner, d_rows[r]);
+                for (p, q) in [(e0, n0), (n1, e1)] {
+                    if p < q {
+                        let dst = &mut d[row_start + p..row_start + q];
+                        diffuse_row_interior(lit.lm, (&xc[p..q], lit.yc), &lit.mz[p..q], dst);
+                    }
+                }
+                d_rows[r] = inner;
+            }
+            let at = (row_start, geo_start, a);
             let runs = [spec, inner, d_rows[r]];
             recombine_one(frame, fl, geo, (d, s), (runs, lit), at, &mut row[a..b]);
             written += b - a;
@@ -2750,6 +2771,42 @@ mod tests {
                 }
             }
             assert!(nonzero > w * h / 2, "the sphere is there");
+        }
+    }
+
+    /// One light's D̄ is stored near the terminator only when it is
+    /// computed; a recombination from the cached D̄ (here kd changing)
+    /// stores the rest of the interior, once, and each film is a fresh
+    /// render's to the bit.
+    #[test]
+    fn reused_diffuse_terms_are_stored_whole_once() {
+        let (w, h) = (150, 130);
+        let settings = RenderSettings::new(w, h);
+        let mut sc = scene();
+        sc.lights.truncate(1);
+        let mut frame = Frame::empty();
+        frame.prepare(&sc, &settings);
+        let mut terms = Terms::default();
+        let mut film = Film::new(w, h);
+        terms.render(&frame, true, &mut film);
+        assert_eq!(terms.last.diffuse, 1);
+        assert_ne!(
+            terms.lights[0].d_rows, terms.geometry.inner,
+            "stored in part"
+        );
+        for kd in [0.3, 0.45, 0.3] {
+            sc.material.kd = kd;
+            frame.prepare(&sc, &settings);
+            terms.render(&frame, true, &mut film);
+            assert_eq!(
+                terms.last,
+                TermPasses::default(),
+                "kd {kd}: nothing recomputed"
+            );
+            assert_eq!(terms.lights[0].d_rows, terms.geometry.inner, "kd {kd}");
+            let mut fresh = Film::new(w, h);
+            Terms::default().render(&frame, true, &mut fresh);
+            assert_eq!(film.pixels(), fresh.pixels(), "kd {kd}");
         }
     }
 
