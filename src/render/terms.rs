@@ -2264,9 +2264,8 @@ fn recombine(frame: &Frame, geo: &Geometry, lights: &[LightTerms], film: &mut Fi
 /// [`LightTerms::d`]). `only`: rewrite just these columns, the film
 /// holding the rest already. `store`: D̄ is being reused (the film is
 /// rewritten from cached terms): store it over the whole interior. Returns
-/// the pixels written. Dispatched on
-/// the processor's features once a band; what it calls is inlined into
-/// it.
+/// the pixels written. Dispatched on the processor's features once a
+/// band; what it calls is inlined into it.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
