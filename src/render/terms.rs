@@ -415,9 +415,13 @@ impl Terms {
         };
         let counters = Counters::default();
         let mut passes = TermPasses::default();
-        if self.geometry.key != Some(gkey) {
+        let keep = self.geometry.key.is_some() || self.spare.key == Some(gkey);
+        if self.geometry.key != Some(gkey) && keep {
             // The other of the last two sizes comes back as it was;
-            // otherwise the older of the two is overwritten.
+            // otherwise the older of the two is overwritten. (Buffers that
+            // hold nothing valid, after `invalidate`, are overwritten in
+            // place: swapping them would only spread each frame over
+            // twice the memory.)
             std::mem::swap(&mut self.geometry, &mut self.spare);
             if self.spare.cov.len() > MAX_SPARE_PIXELS {
                 // Not worth 8.5 bytes a pixel kept idle.
@@ -2771,6 +2775,37 @@ mod tests {
             }
             assert!(nonzero > w * h / 2, "the sphere is there");
         }
+    }
+
+    /// After `invalidate` (every frame of `--repeat` and of the benches'
+    /// from-scratch rows) the geometry is recomputed in the buffers that
+    /// hold it, not swapped into the spare set, which would spread those
+    /// frames over twice the memory; a valid geometry of another size is
+    /// still kept as the spare and comes back.
+    #[test]
+    fn invalidated_geometry_is_recomputed_in_place() {
+        let prepared = |w: usize, h: usize| {
+            let mut frame = Frame::empty();
+            frame.prepare(&scene(), &RenderSettings::new(w, h));
+            (frame, Film::new(w, h))
+        };
+        let (frame, mut film) = prepared(150, 130);
+        let mut terms = Terms::default();
+        terms.render(&frame, true, &mut film);
+        let at = terms.geometry.cov.as_ptr();
+        for _ in 0..3 {
+            terms.invalidate();
+            terms.render(&frame, true, &mut film);
+            assert!(terms.last.geometry);
+            assert_eq!(terms.geometry.cov.as_ptr(), at, "recomputed in place");
+        }
+        let (other, mut other_film) = prepared(100, 90);
+        terms.render(&other, true, &mut other_film);
+        assert!(terms.last.geometry);
+        assert_eq!(terms.spare.cov.as_ptr(), at, "kept as the spare");
+        terms.render(&frame, true, &mut film);
+        assert!(!terms.last.geometry, "back from the spare");
+        assert_eq!(terms.geometry.cov.as_ptr(), at);
     }
 
     /// One light's D̄ is stored near the terminator only when it is
