@@ -11,7 +11,7 @@ use super::view::{x_edge, y_edge};
 use super::{Film, Object, PixelMode, RenderSettings, Scene};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 /// Rows per band. Bands are the unit of parallel work; their layout depends
 /// only on the image size, so the output is the same for any thread count.
@@ -205,11 +205,17 @@ pub(crate) fn for_bands<T: Send, S: Send>(
         .par_chunks_mut(BAND * w)
         .enumerate()
         .for_each(|(band, out)| {
-            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
             let j0 = band * BAND;
-            f(out, j0, (j0 + BAND).min(h), &mut s);
+            f(out, j0, (j0 + BAND).min(h), &mut thread_scratch(scratch));
         });
+}
+
+/// The scratch of the calling worker thread (one slot per thread of the
+/// pool; slot 0 off the pool), locked: uncontended, since each thread
+/// takes its own.
+pub(crate) fn thread_scratch<S>(scratch: &[Mutex<S>]) -> MutexGuard<'_, S> {
+    let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
+    scratch[slot].lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Each light's index range, within the columns `cols` of a row of `w`

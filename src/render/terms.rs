@@ -50,7 +50,7 @@ use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, ceil_clamped, lobe_bounds};
 use super::green;
 use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
-use super::renderer::{BAND, for_bands};
+use super::renderer::{BAND, for_bands, thread_scratch};
 use super::terminator::TerminatorMask;
 use super::view::{EXTENT, x_edge, y_edge};
 use crate::shade::{
@@ -170,6 +170,14 @@ impl Geometry {
         } else {
             ((h - 1 - j) * w, -1.0)
         }
+    }
+
+    /// The centre y of row j's stored row (see [`Geometry::stored_row`]):
+    /// what the interior's m_y is, as the geometry pass computed it.
+    fn stored_centre_y(&self, j: usize) -> f32 {
+        let h = self.rows.len();
+        let js = if j < h.div_ceil(2) { j } else { h - 1 - j };
+        y_edge(js as f64 + 0.5, h) as f32
     }
 }
 
@@ -542,8 +550,7 @@ impl Terms {
                 .enumerate()
                 .for_each(|(band, (((out, d), d_rows), s))| {
                     let (j0, j1) = (band * BAND, ((band + 1) * BAND).min(h));
-                    let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-                    let mut sc = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                    let mut sc = thread_scratch(scratch);
                     if let Some(Some(f)) = &d_band {
                         f(DiffuseBand { d, rows: d_rows }, j0, j1, &mut sc);
                     }
@@ -1088,8 +1095,7 @@ fn geometry_pass(
         .enumerate()
         .for_each(
             |(band, ((((((cov, mx), my), mz), deep), covered), inner))| {
-                let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-                let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+                let mut s = thread_scratch(scratch);
                 let Scratch {
                     breaks,
                     cols,
@@ -1572,8 +1578,7 @@ fn diffuse_pass(
         .zip(d_rows[..h].par_chunks_mut(BAND))
         .enumerate()
         .for_each(|(b, (out, rows))| {
-            let slot = rayon::current_thread_index().unwrap_or(0) % scratch.len();
-            let mut s = scratch[slot].lock().unwrap_or_else(PoisonError::into_inner);
+            let mut s = thread_scratch(scratch);
             let j0 = b * BAND;
             band(DiffuseBand { d: out, rows }, j0, (j0 + BAND).min(h), &mut s);
         });
@@ -1635,7 +1640,6 @@ fn diffuse_bands<'a>(
                 // from z̄ and the centres: x_c, and m_y the stored row's y_c
                 // (the geometry pass's values and rim test, exactly, as
                 // `Geometry::inner` holds them).
-                let js = if sy > 0.0 { j } else { h - 1 - j };
                 let (e0, e1) = geo.inner[j];
                 // The interior is stored only where the crossing test may
                 // overwrite it, unless `full`.
@@ -1658,7 +1662,7 @@ fn diffuse_bands<'a>(
                 }
                 diffuse_row_interior(
                     lm,
-                    (&s.cols.xc[n0..n1], y_edge(js as f64 + 0.5, h) as f32),
+                    (&s.cols.xc[n0..n1], geo.stored_centre_y(j)),
                     &geo.mz[at + n0..at + n1],
                     &mut row[n0 - i0..n1 - i0],
                 );
@@ -2283,7 +2287,7 @@ fn recombine_band_one(
     (band, only, store): (usize, Option<Cols>, bool),
     out: &mut [[f32; 3]],
 ) -> usize {
-    let (w, h) = (frame.width, frame.height);
+    let w = frame.width;
     let j0 = band * BAND;
     let fl = &frame.lights[0];
     let FrameLightKind::Directional { l, .. } = fl.kind else {
@@ -2309,12 +2313,11 @@ fn recombine_band_one(
         if a < b {
             let (geo_start, sy) = geo.stored_row(j, w);
             // D̄ off the stored columns, as `diffuse_bands` would store it.
-            let js = if sy > 0.0 { j } else { h - 1 - j };
             let lit = Lit {
                 xc,
                 mz: &geo.mz[geo_start..geo_start + w],
                 lm: Vec3::new(l.x, sy * l.y, l.z),
-                yc: y_edge(js as f64 + 0.5, h) as f32,
+                yc: geo.stored_centre_y(j),
             };
             let row_start = (j - origin) * w;
             if store {
