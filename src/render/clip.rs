@@ -26,7 +26,10 @@
 use glam::DVec3;
 
 /// The rule's value (1/A)·∫ max(0, N·L) over the pixel square
-/// (x0, x1, y0, y1) and its error bound, if the square lies inside the disk.
+/// (x0, x1, y0, y1) and its error bound, if the square lies inside the disk:
+/// one square at a time, what [`ClipBatch`] gives a band's squares at
+/// once (the renderer's way; this one the tests check it against).
+#[cfg(test)]
 #[must_use]
 pub(crate) fn clipped_diffuse(
     l: DVec3,
@@ -105,25 +108,92 @@ impl Local {
 
     /// (1/A)·∫ (ℓ + Q) over the square of half sides `(hx, hy)` clipped to
     /// ℓ ≥ 0, floored at 0; `c` is L's z.
+    ///
+    /// Branch-free, so that a loop over squares vectorises: the square
+    /// kept whole, dropped, and clipped are all worked out and the one
+    /// that holds is selected. The clipped polygon's moments come from
+    /// Green's theorem over its boundary, taken about a point o on the
+    /// line ℓ = 0: the chord along that line then adds nothing (each
+    /// segment's terms carry the factor a × b of its ends, 0 for a segment
+    /// through o), so only the four sides, each clipped to ℓ ≥ 0 (a side
+    /// wholly outside shrinks to a point, which adds 0 too), are summed,
+    /// with no polygon of varying length to build.
+    #[inline(always)]
     fn value(&self, c: f64, (hx, hy): (f64, f64)) -> f64 {
         let Self { g0, gx, gy, .. } = *self;
+        let area = 4.0 * hx * hy;
         // ℓ at the corners is g0 ± |gx|·hx ± |gy|·hy: of one sign at all
         // four (most sub-squares of a split), the square is kept whole or
         // dropped, and its moments are known.
         let reach = gx.abs() * hx + gy.abs() * hy;
+        // ∫u² = A·hx²/3, ∫v² = A·hy²/3; ∫u, ∫v and ∫uv vanish.
+        let q = self.zxx * hx * hx + self.zyy * hy * hy;
+        let whole = (g0 + 0.5 * c * q * (1.0 / 3.0)).max(0.0);
+        // o, the foot of the perpendicular from the centre to ℓ = 0: within
+        // the half diagonal of the centre wherever the line crosses the
+        // square (elsewhere this value is not the one selected).
+        let t = -g0 / (gx * gx + gy * gy);
+        let (ox, oy) = (t * gx, t * gy);
+        let corners = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)];
+        let lin = |(u, v): (f64, f64)| g0 + gx * u + gy * v;
+        let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for k in 0..4 {
+            let (p, r) = (corners[k], corners[(k + 1) % 4]);
+            let (lp, lr) = (lin(p), lin(r));
+            // The side's part where ℓ ≥ 0, as parameters ta..tb along it
+            // (both 0 where there is none).
+            let cut = lp / (lp - lr);
+            let (p_in, r_in) = (lp >= 0.0, lr >= 0.0);
+            let ta = if p_in {
+                0.0
+            } else if r_in {
+                cut
+            } else {
+                0.0
+            };
+            let tb = if r_in {
+                1.0
+            } else if p_in {
+                cut
+            } else {
+                0.0
+            };
+            let (dx, dy) = (r.0 - p.0, r.1 - p.1);
+            let (xa, ya) = (p.0 + ta * dx - ox, p.1 + ta * dy - oy);
+            let (xb, yb) = (p.0 + tb * dx - ox, p.1 + tb * dy - oy);
+            let cr = xa * yb - xb * ya;
+            m0 += cr;
+            mx += (xa + xb) * cr;
+            my += (ya + yb) * cr;
+            mxx += (xa * xa + xa * xb + xb * xb) * cr;
+            myy += (ya * ya + ya * yb + yb * yb) * cr;
+            mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+        }
+        let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
+        let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
+        // The moments about the centre (u = w + o).
+        let uu = mxx + 2.0 * ox * mx + ox * ox * m0;
+        let uv = mxy + ox * my + oy * mx + ox * oy * m0;
+        let vv = myy + 2.0 * oy * my + oy * oy * m0;
+        let integral = (g0 + gx * ox + gy * oy) * m0
+            + gx * mx
+            + gy * my
+            + 0.5 * c * (self.zxx * uu + 2.0 * self.zxy * uv + self.zyy * vv);
+        let clipped = (integral / area).max(0.0);
         if g0 - reach >= 0.0 {
-            // ∫u² = A·hx²/3, ∫v² = A·hy²/3; ∫u, ∫v and ∫uv vanish.
-            let q = self.zxx * hx * hx + self.zyy * hy * hy;
-            return (g0 + 0.5 * c * q * (1.0 / 3.0)).max(0.0);
+            whole
+        } else if g0 + reach < 0.0 {
+            0.0
+        } else {
+            clipped
         }
-        if g0 + reach < 0.0 {
-            return 0.0;
-        }
-        self.clipped_value(c, (hx, hy))
     }
 
-    /// [`Local::value`] by clipping the square and integrating over the
-    /// polygon, whatever the signs at the corners.
+    /// [`Local::value`] by clipping the square (Sutherland–Hodgman) and
+    /// integrating over the polygon about the centre, whatever the signs at
+    /// the corners: the rule as it was first written, kept to check the
+    /// branch-free form against.
+    #[cfg(test)]
     fn clipped_value(&self, c: f64, (hx, hy): (f64, f64)) -> f64 {
         let Self { g0, gx, gy, .. } = *self;
         // The square, counter-clockwise, in coordinates about the centre,
@@ -169,45 +239,113 @@ impl Local {
     }
 }
 
+/// The squares the rule is tried on, side by side (a band's worth, so
+/// that the loop over them runs over whole vectors): their extents, and
+/// the rule's value and bound on each, computed for all of them in one
+/// loop that vectorises ([`ClipBatch::rule`]), where one square at a time
+/// waits on each square root and division in turn. [`ClipBatch::get`]
+/// then gives [`clipped_diffuse`]'s answer for one, to the bit.
+#[derive(Debug, Default)]
+pub(crate) struct ClipBatch {
+    /// How many squares there are (the buffers only grow).
+    n: usize,
+    x0: Vec<f64>,
+    x1: Vec<f64>,
+    y0: Vec<f64>,
+    y1: Vec<f64>,
+    bound: Vec<f64>,
+    /// [`Local::value`] on each square (meaningful where its bound is
+    /// finite).
+    value: Vec<f64>,
+}
+
+/// Four columns of a square's extents to write: x0, x1, y0 and y1.
+pub(crate) type Extents<'a> = (&'a mut [f64], &'a mut [f64], &'a mut [f64], &'a mut [f64]);
+
+impl ClipBatch {
+    /// Room for `n` squares, their extents to be written into the slices
+    /// returned.
+    pub(crate) fn squares(&mut self, n: usize) -> Extents<'_> {
+        if self.x0.len() < n {
+            for v in [
+                &mut self.x0,
+                &mut self.x1,
+                &mut self.y0,
+                &mut self.y1,
+                &mut self.bound,
+                &mut self.value,
+            ] {
+                v.resize(n, 0.0);
+            }
+        }
+        self.n = n;
+        (
+            &mut self.x0[..n],
+            &mut self.x1[..n],
+            &mut self.y0[..n],
+            &mut self.y1[..n],
+        )
+    }
+
+    /// Square k, (x0, x1, y0, y1).
+    pub(crate) fn square(&self, k: usize) -> (f64, f64, f64, f64) {
+        (self.x0[k], self.x1[k], self.y0[k], self.y1[k])
+    }
+
+    /// The rule on every square.
+    pub(crate) fn rule(&mut self, l: DVec3) {
+        batch_rule(l, self);
+    }
+
+    /// [`clipped_diffuse`] of square k, as [`ClipBatch::rule`] left it.
+    pub(crate) fn get(&self, k: usize) -> Option<(f64, f64)> {
+        let (_, h) = centre_and_half(self.square(k));
+        if !(h.0 > 0.0 && h.1 > 0.0) {
+            return None;
+        }
+        (self.bound[k].is_finite()).then(|| (self.value[k], self.bound[k]))
+    }
+}
+
+/// [`ClipBatch::rule`]'s loop.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn batch_rule(l: DVec3, batch: &mut ClipBatch) {
+    let n = batch.n;
+    let (x0, x1) = (&batch.x0[..n], &batch.x1[..n]);
+    let (y0, y1) = (&batch.y0[..n], &batch.y1[..n]);
+    let (bound, value) = (&mut batch.bound[..n], &mut batch.value[..n]);
+    for k in 0..n {
+        let (c, h) = centre_and_half((x0[k], x1[k], y0[k], y1[k]));
+        let local = Local::at(l, c, h);
+        value[k] = local.value(l.z, h);
+        bound[k] = local.bound;
+    }
+}
+
 /// The most sub-squares a side [`clipped_diffuse_within`] splits into.
 const MAX_SPLIT: usize = 4;
 
 /// The sub-squares of one split, side by side: their centres and half
-/// sides, and [`Local::at`]'s fields for each. A structure of arrays, since
-/// the loop storing whole [`Local`]s into one array did not vectorise.
+/// sides, and the rule's value and bound on each. A structure of arrays,
+/// so that the loop over them vectorises ([`split_locals`]).
 #[derive(Debug, Default)]
 struct Split {
     cx: [f64; MAX_SPLIT * MAX_SPLIT],
     cy: [f64; MAX_SPLIT * MAX_SPLIT],
     hx: [f64; MAX_SPLIT * MAX_SPLIT],
     hy: [f64; MAX_SPLIT * MAX_SPLIT],
-    g0: [f64; MAX_SPLIT * MAX_SPLIT],
-    gx: [f64; MAX_SPLIT * MAX_SPLIT],
-    gy: [f64; MAX_SPLIT * MAX_SPLIT],
-    zxx: [f64; MAX_SPLIT * MAX_SPLIT],
-    zxy: [f64; MAX_SPLIT * MAX_SPLIT],
-    zyy: [f64; MAX_SPLIT * MAX_SPLIT],
     bound: [f64; MAX_SPLIT * MAX_SPLIT],
+    value: [f64; MAX_SPLIT * MAX_SPLIT],
 }
 
-impl Split {
-    /// Sub-square `t`'s [`Local`].
-    fn local(&self, t: usize) -> Local {
-        Local {
-            g0: self.g0[t],
-            gx: self.gx[t],
-            gy: self.gy[t],
-            zxx: self.zxx[t],
-            zxy: self.zxy[t],
-            zyy: self.zyy[t],
-            bound: self.bound[t],
-        }
-    }
-}
-
-/// [`Local::at`] for the first `n` sub-squares of `split`, in one loop that
-/// vectorises (the square roots and divisions of several sub-squares at
-/// once, where one square alone waits on each in turn).
+/// The rule ([`Local::at`] and [`Local::value`]) on the first `n`
+/// sub-squares of `split`, in one loop that vectorises (the square roots
+/// and divisions of several sub-squares at once, where one square alone
+/// waits on each in turn).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -215,13 +353,9 @@ impl Split {
 ))]
 fn split_locals(l: DVec3, split: &mut Split, n: usize) {
     for t in 0..n.min(MAX_SPLIT * MAX_SPLIT) {
-        let local = Local::at(l, (split.cx[t], split.cy[t]), (split.hx[t], split.hy[t]));
-        split.g0[t] = local.g0;
-        split.gx[t] = local.gx;
-        split.gy[t] = local.gy;
-        split.zxx[t] = local.zxx;
-        split.zxy[t] = local.zxy;
-        split.zyy[t] = local.zyy;
+        let h = (split.hx[t], split.hy[t]);
+        let local = Local::at(l, (split.cx[t], split.cy[t]), h);
+        split.value[t] = local.value(l.z, h);
         split.bound[t] = local.bound;
     }
 }
@@ -234,12 +368,23 @@ fn split_locals(l: DVec3, split: &mut Split, n: usize) {
 /// once more if the sub-squares nearer the rim spoil that). Returns the
 /// value and the number of evaluations of the rule; `None`: use nodes.
 #[must_use]
+#[cfg(test)]
 pub(crate) fn clipped_diffuse_within(
     l: DVec3,
     sq: (f64, f64, f64, f64),
     budget: f64,
 ) -> Option<(f64, usize)> {
-    let (value, bound) = clipped_diffuse(l, sq)?;
+    clipped_diffuse_split(l, sq, budget, clipped_diffuse(l, sq)?)
+}
+
+/// [`clipped_diffuse_within`] given [`clipped_diffuse`]'s answer for the
+/// square itself, `(value, bound)` (from a [`ClipRow`]).
+pub(crate) fn clipped_diffuse_split(
+    l: DVec3,
+    sq: (f64, f64, f64, f64),
+    budget: f64,
+    (value, bound): (f64, f64),
+) -> Option<(f64, usize)> {
     if bound <= budget {
         return Some((value, 1));
     }
@@ -280,9 +425,7 @@ pub(crate) fn clipped_diffuse_within(
         // The mean of the sub-squares' values is off by at most the mean
         // of their bounds.
         if bounds / n as f64 <= budget {
-            let sum: f64 = (0..n)
-                .map(|t| split.local(t).value(l.z, (split.hx[t], split.hy[t])))
-                .sum();
+            let sum: f64 = split.value[..n].iter().sum();
             return Some((sum / n as f64, evaluations));
         }
     }
@@ -475,7 +618,7 @@ mod tests {
         // Squares of many sizes and places under several lights: where ℓ
         // has one sign at all four corners, the closed form for the whole
         // square (or 0) agrees with clipping and integrating the polygon;
-        // elsewhere `value` is the polygon's, bit for bit.
+        // elsewhere `value` is the polygon's to rounding.
         let (mut whole, mut dark, mut crossed) = (0, 0, 0);
         for l in LIGHTS.map(DVec3::normalize) {
             for size in [16usize, 64, 512, 4096] {
@@ -503,8 +646,14 @@ mod tests {
                             dark += 1;
                             assert_eq!((fast, slow), (0.0, 0.0), "L {l} at ({cx}, {cy})");
                         } else {
+                            // The polygon's moments about a point on the
+                            // line rather than the centre: the same sum,
+                            // rounded differently.
                             crossed += 1;
-                            assert_eq!(fast.to_bits(), slow.to_bits(), "L {l} at ({cx}, {cy})");
+                            assert!(
+                                (fast - slow).abs() <= 1e-13 * (1.0 + slow.abs()),
+                                "L {l} at ({cx}, {cy}), h {h}: {fast} vs {slow}"
+                            );
                         }
                     }
                 }
@@ -526,5 +675,100 @@ mod tests {
         let (v, bound) = clipped_diffuse(l, (0.1, 0.11, 0.2, 0.21)).expect("inside");
         let exact = reference(l, (0.1, 0.11, 0.2, 0.21));
         assert!((v - exact).abs() <= bound + 1e-12);
+    }
+
+    /// The branch-free clip against Sutherland–Hodgman's polygon, for
+    /// lines through the square in every direction, at every distance from
+    /// the centre, and the awkward ones: through a corner, along a side
+    /// (ℓ = 0 on a whole side), parallel to the sides, grazing a corner
+    /// from outside.
+    #[test]
+    fn the_branch_free_clip_is_the_polygon_s_value() {
+        let (hx, hy) = (3e-3, 2e-3);
+        let mut worst: f64 = 0.0;
+        let mut cases = 0;
+        let mut check = |gx: f64, gy: f64, g0: f64| {
+            for (zxx, zxy, zyy) in [(0.0, 0.0, 0.0), (-1.3, 0.4, -2.1), (-40.0, -15.0, -9.0)] {
+                let local = Local {
+                    g0,
+                    gx,
+                    gy,
+                    zxx,
+                    zxy,
+                    zyy,
+                    bound: 0.0,
+                };
+                let (fast, slow) = (
+                    local.value(0.7, (hx, hy)),
+                    local.clipped_value(0.7, (hx, hy)),
+                );
+                assert!(fast.is_finite(), "({gx}, {gy}, {g0}): {fast}");
+                let reach = gx.abs() * hx + gy.abs() * hy;
+                if g0 - reach < 0.0 && g0 + reach >= 0.0 {
+                    // (Where the square is kept whole or dropped, the
+                    // polygon is the whole square or empty.)
+                    let scale = reach.max(1e-300);
+                    worst = worst.max((fast - slow).abs() / scale);
+                    cases += 1;
+                }
+            }
+        };
+        for a in 0..72 {
+            let t = f64::from(a) * std::f64::consts::PI / 36.0;
+            let (gx, gy) = (t.cos(), t.sin());
+            let reach = gx.abs() * hx + gy.abs() * hy;
+            for k in -20..=20 {
+                check(gx, gy, reach * f64::from(k) / 20.0);
+            }
+            // Through each corner, exactly: ℓ = 0 there.
+            for (u, v) in [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)] {
+                check(gx, gy, -(gx * u + gy * v));
+            }
+        }
+        // Parallel to the sides, along them, and through the centre.
+        for (gx, gy) in [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)] {
+            for g0 in [-hx, -0.5 * hx, 0.0, 0.5 * hy, hx, hy, -hy] {
+                check(gx, gy, g0);
+            }
+        }
+        assert!(cases > 3000, "{cases}");
+        assert!(worst <= 1e-13, "worst {worst:e} of the reach");
+    }
+
+    /// A band's squares at once give what one square at a time does, to the
+    /// bit, for batches of every length (the vector loop's tail included),
+    /// squares off the disk and degenerate ones among them.
+    #[test]
+    fn a_batch_of_squares_gives_each_square_s_rule() {
+        let mut batch = ClipBatch::default();
+        let mut some = 0;
+        for l in LIGHTS.map(DVec3::normalize) {
+            for n in [1usize, 2, 3, 5, 8, 13, 31, 64] {
+                let squares: Vec<_> = (0..n)
+                    .map(|k| {
+                        let t = k as f64 / n as f64;
+                        let (x, y) = (-1.05 + 2.1 * t, 0.9 * (7.0 * t).sin());
+                        let side = if k % 7 == 3 { 0.0 } else { 2.2 / 512.0 };
+                        (x, x + side, y, y + 0.75 * 2.2 / 512.0)
+                    })
+                    .collect();
+                let (x0, x1, y0, y1) = batch.squares(n);
+                for (k, sq) in squares.iter().enumerate() {
+                    (x0[k], x1[k], y0[k], y1[k]) = *sq;
+                }
+                batch.rule(l);
+                for (k, &sq) in squares.iter().enumerate() {
+                    assert_eq!(batch.square(k), sq);
+                    let (one, many) = (clipped_diffuse(l, sq), batch.get(k));
+                    assert_eq!(
+                        one.map(|(v, b)| (v.to_bits(), b.to_bits())),
+                        many.map(|(v, b)| (v.to_bits(), b.to_bits())),
+                        "L {l}, square {sq:?}"
+                    );
+                    some += usize::from(one.is_some());
+                }
+            }
+        }
+        assert!(some > 250, "{some}");
     }
 }

@@ -45,7 +45,7 @@
 use super::adaptive::{
     Breaks, NodeQueue, STENCIL_HALO, hard_pixel_nodes, smooth_rule_row_first, uncrossed_pixel_nodes,
 };
-use super::clip::clipped_diffuse_within;
+use super::clip::{ClipBatch, clipped_diffuse_split};
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, ceil_clamped, lobe_bounds};
 use super::green;
@@ -313,6 +313,12 @@ struct Scratch {
     todo_rows: Vec<(usize, usize)>,
     /// The specular pass's cap run in each row of its grid (grid columns).
     spans: Vec<(usize, usize)>,
+    /// The diffuse pass's pixels (i, j) of a band that the terminator may
+    /// cross, whether it may clip each (see [`clip_squares`]), and the
+    /// clipped rule on each.
+    clip_px: Vec<(u32, u32)>,
+    clip_keep: Vec<u8>,
+    clip: ClipBatch,
 }
 
 /// [`corner_moments`] at the corners of a band's node pixels, per row
@@ -1559,6 +1565,42 @@ fn crossing_row(
     }
 }
 
+/// The squares of pixels `px` (i, j), as [`square`] gives them, into the
+/// extents (x0, x1, y0, y1), and in `keep` whether a·N may clip each
+/// ([`may_clip_box`]): one loop that vectorises.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+))]
+fn clip_squares(
+    a: Vec3,
+    (w, h): (usize, usize),
+    px: &[(u32, u32)],
+    (x0, x1, y0, y1): (&mut [f64], &mut [f64], &mut [f64], &mut [f64]),
+    keep: &mut [u8],
+) {
+    let n = px.len();
+    let (x0, x1, y0, y1, keep) = (
+        &mut x0[..n],
+        &mut x1[..n],
+        &mut y0[..n],
+        &mut y1[..n],
+        &mut keep[..n],
+    );
+    for k in 0..n {
+        let (i, j) = (f64::from(px[k].0), f64::from(px[k].1));
+        let sq = (
+            x_edge(i, w),
+            x_edge(i + 1.0, w),
+            y_edge(j + 1.0, h),
+            y_edge(j, h),
+        );
+        (x0[k], x1[k], y0[k], y1[k]) = sq;
+        keep[k] = u8::from(may_clip_box(a, sq));
+    }
+}
+
 /// The diffuse pass of one light: D̄ = max(0, m·L) where the terminator
 /// does not cross the pixel, nodes where it does; `mask` says where it
 /// may.
@@ -1627,6 +1669,7 @@ fn diffuse_bands<'a>(
             s.flag.resize(w, 0);
             let mut hard = std::mem::take(&mut s.hard);
             hard.clear();
+            s.clip_px.clear();
             let base = j0 * w;
             for j in j0..j1 {
                 // Only the covered columns: D̄ is 0 elsewhere and not stored.
@@ -1666,49 +1709,76 @@ fn diffuse_bands<'a>(
                     &geo.mz[at + n0..at + n1],
                     &mut row[n0 - i0..n1 - i0],
                 );
-                // The crossing test only where the terminator comes near.
+                // The crossing test only where the terminator comes near;
+                // the band's pixels it flags are then tried together.
+                let Scratch {
+                    flag,
+                    cols,
+                    clip_px,
+                    ..
+                } = &mut *s;
                 mask.runs(j, (i0, i1), |a, b, near| {
                     if !near {
                         return;
                     }
-                    let flag = &mut s.flag[..b - a];
+                    let flag = &mut flag[..b - a];
                     crossing_row(
                         l,
-                        (&s.cols.xc[a..b], &s.cols.far2_f32[a..b]),
+                        (&cols.xc[a..b], &cols.far2_f32[a..b]),
                         (yc, fy2, half),
                         &geo.cov[at + a..at + b],
                         flag,
                     );
-                    for_each_set(flag, |k| {
-                        let (i, v) = (a + k, &mut row[a + k - i0]);
-                        let sq = square(i, j, w, h);
-                        if !may_clip_box(l, sq) {
-                            return;
-                        }
-                        // The clipped second-order rule where its bound is
-                        // within budget; elsewhere (mostly where the
-                        // terminator meets the rim) Green's theorem, and
-                        // nodes only where that is refused.
-                        match clipped_diffuse_within(l64, sq, budget) {
-                            Some((value, evaluations)) => {
-                                *v = value as f32;
-                                clipped += evaluations as u64;
-                            }
-                            None => match green::lit_average(l64, sq) {
-                                Some((value, evaluations)) => {
-                                    *v = value as f32;
-                                    green_pixels += 1;
-                                    green_evaluations += evaluations;
-                                }
-                                None => {
-                                    hard.push((i, j, true));
-                                    *v = 0.0;
-                                }
-                            },
-                        }
-                    });
+                    for_each_set(flag, |k| clip_px.push(((a + k) as u32, j as u32)));
                 });
             }
+            let Scratch {
+                clip_px,
+                clip_keep,
+                clip,
+                ..
+            } = &mut *s;
+            let n = clip_px.len();
+            if clip_keep.len() < n {
+                clip_keep.resize(n, 0);
+            }
+            clip_squares(l, (w, h), clip_px, clip.squares(n), &mut clip_keep[..n]);
+            clip.rule(l64);
+            for (k, &(i, j)) in clip_px.iter().enumerate() {
+                if clip_keep[k] == 0 {
+                    continue;
+                }
+                let (i, j) = (i as usize, j as usize);
+                let v = &mut out[(j - j0) * w + i];
+                let sq = clip.square(k);
+                // The clipped second-order rule where its bound is within
+                // budget, on the square or split; elsewhere (mostly where
+                // the terminator meets the rim) Green's theorem, and nodes
+                // only where that is refused.
+                let rule = match clip.get(k) {
+                    Some((value, bound)) if bound <= budget => Some((value, 1)),
+                    Some(first) => clipped_diffuse_split(l64, sq, budget, first),
+                    None => None,
+                };
+                match rule {
+                    Some((value, evaluations)) => {
+                        *v = value as f32;
+                        clipped += evaluations as u64;
+                    }
+                    None => match green::lit_average(l64, sq) {
+                        Some((value, evaluations)) => {
+                            *v = value as f32;
+                            green_pixels += 1;
+                            green_evaluations += evaluations;
+                        }
+                        None => {
+                            hard.push((i, j, true));
+                            *v = 0.0;
+                        }
+                    },
+                }
+            }
+            clip_px.clear();
             let samples = integrate_hard_inline(frame, s, &hard, |x, y, z| {
                 (x * l.x + y * l.y + z * l.z).max(0.0)
             });
