@@ -1018,7 +1018,8 @@ const NEEDS_NODES: u8 = 2;
 /// not stored there, see [`Geometry`]); `flag` gets [`NEEDS_NODES`] where
 /// the pixel needs nodes instead (1 where the stencil is inside, else 0).
 /// The stencil is inside over the columns `deep` (a run within i0..i1, see
-/// [`Columns::deep`]). Columns outside i0..i1 are not written.
+/// [`Columns::deep`]). Columns outside i0..i1 are not written. Returns
+/// whether any pixel of the deep run needs nodes (outside it, all do).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -1031,7 +1032,8 @@ fn geometry_row(
     flag: &mut [u8],
     (i0, i1): (usize, usize),
     (d0, d1): (usize, usize),
-) {
+) -> bool {
+    let mut rough = 0u8;
     for (range, deep) in [(i0..d0, false), (d0..d1, true), (d1..i1, false)] {
         if range.is_empty() {
             continue;
@@ -1048,8 +1050,10 @@ fn geometry_row(
         for i in 0..w {
             let smooth = u8::from(err[i] <= tol);
             flag[i] = (1 - smooth) * NEEDS_NODES + smooth;
+            rough |= 1 - smooth;
         }
     }
+    rough != 0
 }
 
 /// The geometry pass: c, m and the stencil flag of every covered pixel.
@@ -1153,7 +1157,7 @@ fn geometry_pass(
                         err,
                     );
                     samples += (deep_run.1 - deep_run.0) as u64;
-                    geometry_row(
+                    let rough = geometry_row(
                         tol,
                         err,
                         &mut cov[span.clone()],
@@ -1161,19 +1165,13 @@ fn geometry_pass(
                         left,
                         deep_run,
                     );
-                    // The node pixels, found eight flags at a time (they lie
-                    // in the ring near the rim, a few in a row): integrated
-                    // below, once every row's are known.
-                    let flags = span.start + left.0..span.start + left.1;
-                    let mut next = left.0;
+                    // The node pixels (they lie in the ring near the rim, a
+                    // few in a row): integrated below, once every row's are
+                    // known. Every pixel of the half outside the deep run is
+                    // one; within it, only those whose rule is too rough,
+                    // found eight flags at a time, and only if there are any.
                     let first = todo.len();
-                    while next < left.1 {
-                        let i =
-                            left.0 + next_marked(&deep[flags.clone()], next - left.0, NEEDS_NODES);
-                        if i >= left.1 {
-                            break;
-                        }
-                        next = i + 1;
+                    let mut node = |deep: &mut [u8], i: usize| {
                         let deep_stencil = rows_ok
                             && stencil_inside(cols.stencil_x2.each_ref().map(|v| v[i]), sy2);
                         deep[span.start + i] = u8::from(deep_stencil);
@@ -1181,6 +1179,22 @@ fn geometry_pass(
                             skipped.push((i, j));
                         } else {
                             todo.push(i);
+                        }
+                    };
+                    if rough {
+                        let mut next = left.0;
+                        while next < left.1 {
+                            let flags = &deep[span.start + left.0..span.start + left.1];
+                            let i = left.0 + next_marked(flags, next - left.0, NEEDS_NODES);
+                            if i >= left.1 {
+                                break;
+                            }
+                            next = i + 1;
+                            node(deep, i);
+                        }
+                    } else {
+                        for i in (left.0..deep_run.0).chain(deep_run.1..left.1) {
+                            node(deep, i);
                         }
                     }
                     todo_rows.push((first, todo.len()));
@@ -3548,8 +3562,21 @@ mod tests {
     /// exercised.
     #[test]
     fn every_pixel_holds_its_own_moments_in_every_quarter() {
-        for (w, h) in [(256, 256), (333, 333), (512, 512), (160, 140)] {
-            let terms = rendered(&RenderSettings::new(w, h));
+        // (At a tight bound, some pixels whose stencil lies inside the disk
+        // are too rough for the rule and take nodes too.)
+        for (w, h, tolerance) in [
+            (256, 256, 1e-5),
+            (333, 333, 1e-5),
+            (512, 512, 1e-5),
+            (160, 140, 1e-5),
+            (48, 48, 1e-8),
+            (61, 40, 1e-8),
+        ] {
+            let settings = RenderSettings {
+                tolerance,
+                ..RenderSettings::new(w, h)
+            };
+            let terms = rendered(&settings);
             let g = &terms.geometry;
             let tol = f64::from(g.key.expect("rendered").tol);
             let (mut worst, mut transposed) = (0.0f64, 0);
