@@ -55,6 +55,46 @@ fn centre_and_half((x0, x1, y0, y1): (f64, f64, f64, f64)) -> ((f64, f64), (f64,
     )
 }
 
+/// A polygon's area and first and second moments, by Green's theorem: the
+/// sums over its boundary's segments, each carrying the factor a × b of its
+/// ends (so a segment through the origin adds nothing).
+#[derive(Debug, Clone, Copy, Default)]
+struct Moments {
+    m0: f64,
+    mx: f64,
+    my: f64,
+    mxx: f64,
+    mxy: f64,
+    myy: f64,
+}
+
+impl Moments {
+    /// The boundary segment from a to b (counter-clockwise).
+    #[inline(always)]
+    fn add(&mut self, (xa, ya): (f64, f64), (xb, yb): (f64, f64)) {
+        let cr = xa * yb - xb * ya;
+        self.m0 += cr;
+        self.mx += (xa + xb) * cr;
+        self.my += (ya + yb) * cr;
+        self.mxx += (xa * xa + xa * xb + xb * xb) * cr;
+        self.myy += (ya * ya + ya * yb + yb * yb) * cr;
+        self.mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+    }
+
+    /// ∫1, ∫x, ∫y, ∫x², ∫xy and ∫y² over the polygon.
+    #[inline(always)]
+    fn finish(self) -> [f64; 6] {
+        [
+            self.m0 * 0.5,
+            self.mx * (1.0 / 6.0),
+            self.my * (1.0 / 6.0),
+            self.mxx * (1.0 / 12.0),
+            self.mxy * (1.0 / 24.0),
+            self.myy * (1.0 / 12.0),
+        ]
+    }
+}
+
 /// The rule at one square, up to the clipping: ℓ's value and gradient at
 /// the centre, z's Hessian there, and the error bound (not finite where
 /// the square does not lie inside the disk).
@@ -136,7 +176,7 @@ impl Local {
         let (ox, oy) = (t * gx, t * gy);
         let corners = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)];
         let lin = |(u, v): (f64, f64)| g0 + gx * u + gy * v;
-        let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut m = Moments::default();
         for k in 0..4 {
             let (p, r) = (corners[k], corners[(k + 1) % 4]);
             let (lp, lr) = (lin(p), lin(r));
@@ -161,16 +201,9 @@ impl Local {
             let (dx, dy) = (r.0 - p.0, r.1 - p.1);
             let (xa, ya) = (p.0 + ta * dx - ox, p.1 + ta * dy - oy);
             let (xb, yb) = (p.0 + tb * dx - ox, p.1 + tb * dy - oy);
-            let cr = xa * yb - xb * ya;
-            m0 += cr;
-            mx += (xa + xb) * cr;
-            my += (ya + yb) * cr;
-            mxx += (xa * xa + xa * xb + xb * xb) * cr;
-            myy += (ya * ya + ya * yb + yb * yb) * cr;
-            mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+            m.add((xa, ya), (xb, yb));
         }
-        let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
-        let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
+        let [m0, mx, my, mxx, mxy, myy] = m.finish();
         // The moments about the centre (u = w + o).
         let uu = mxx + 2.0 * ox * mx + ox * ox * m0;
         let uv = mxy + ox * my + oy * mx + ox * oy * m0;
@@ -216,20 +249,11 @@ impl Local {
             }
         }
         // The polygon's moments up to the second order (Green's theorem).
-        let (mut m0, mut mx, mut my, mut mxx, mut mxy, mut myy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut m = Moments::default();
         for k in 0..n {
-            let (xa, ya) = poly[k];
-            let (xb, yb) = poly[if k + 1 == n { 0 } else { k + 1 }];
-            let cr = xa * yb - xb * ya;
-            m0 += cr;
-            mx += (xa + xb) * cr;
-            my += (ya + yb) * cr;
-            mxx += (xa * xa + xa * xb + xb * xb) * cr;
-            myy += (ya * ya + ya * yb + yb * yb) * cr;
-            mxy += (xa * yb + 2.0 * xa * ya + 2.0 * xb * yb + xb * ya) * cr;
+            m.add(poly[k], poly[if k + 1 == n { 0 } else { k + 1 }]);
         }
-        let (m0, mx, my) = (m0 * 0.5, mx * (1.0 / 6.0), my * (1.0 / 6.0));
-        let (mxx, myy, mxy) = (mxx * (1.0 / 12.0), myy * (1.0 / 12.0), mxy * (1.0 / 24.0));
+        let [m0, mx, my, mxx, mxy, myy] = m.finish();
         let integral = g0 * m0
             + gx * mx
             + gy * my
