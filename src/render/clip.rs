@@ -268,7 +268,8 @@ impl Local {
 /// the rule's value and bound on each, computed for all of them in one
 /// loop that vectorises ([`ClipBatch::rule`]), where one square at a time
 /// waits on each square root and division in turn. [`ClipBatch::get`]
-/// then gives [`clipped_diffuse`]'s answer for one, to the bit.
+/// then gives the answer for one, to the bit what the one-square
+/// `clipped_diffuse` (kept for the tests) gives.
 #[derive(Debug, Default)]
 pub(crate) struct ClipBatch {
     /// How many squares there are (the buffers only grow).
@@ -321,7 +322,9 @@ impl ClipBatch {
         batch_rule(l, self);
     }
 
-    /// [`clipped_diffuse`] of square k, as [`ClipBatch::rule`] left it.
+    /// The rule's value and bound on square k, as [`ClipBatch::rule`] left
+    /// them; `None` where the square does not lie inside the disk or is
+    /// degenerate.
     pub(crate) fn get(&self, k: usize) -> Option<(f64, f64)> {
         let (_, h) = centre_and_half(self.square(k));
         if !(h.0 > 0.0 && h.1 > 0.0) {
@@ -350,7 +353,7 @@ fn batch_rule(l: DVec3, batch: &mut ClipBatch) {
     }
 }
 
-/// The most sub-squares a side [`clipped_diffuse_within`] splits into.
+/// The most sub-squares a side [`clipped_diffuse_split`] splits into.
 const MAX_SPLIT: usize = 4;
 
 /// The sub-squares of one split, side by side: their centres and half
@@ -384,13 +387,8 @@ fn split_locals(l: DVec3, split: &mut Split, n: usize) {
     }
 }
 
-/// The clipped rule within `budget`, if it can be had cheaply: on the
-/// square, or where that bound is too large (near the rim, where z's
-/// curvature grows as 1/z³), the mean of the rule over k×k equal
-/// sub-squares, k ≤ [`MAX_SPLIT`]. Both bound terms scale as the cube of
-/// the half diagonal, so k is chosen as ∛(bound/budget) rounded up (and
-/// once more if the sub-squares nearer the rim spoil that). Returns the
-/// value and the number of evaluations of the rule; `None`: use nodes.
+/// [`clipped_diffuse_split`] from the square itself, one square at a time
+/// (for the tests).
 #[must_use]
 #[cfg(test)]
 pub(crate) fn clipped_diffuse_within(
@@ -401,8 +399,15 @@ pub(crate) fn clipped_diffuse_within(
     clipped_diffuse_split(l, sq, budget, clipped_diffuse(l, sq)?)
 }
 
-/// [`clipped_diffuse_within`] given [`clipped_diffuse`]'s answer for the
-/// square itself, `(value, bound)` (from a [`ClipRow`]).
+/// The clipped rule within `budget`, if it can be had cheaply, given its
+/// value and bound on the square itself (from [`ClipBatch::get`]): that
+/// value, or where the bound is too large (near the rim, where z's
+/// curvature grows as 1/z³), the mean of the rule over k×k equal
+/// sub-squares, k ≤ [`MAX_SPLIT`]. Both bound terms scale as the cube of
+/// the half diagonal, so k is chosen as ∛(bound/budget) rounded up (and
+/// once more if the sub-squares nearer the rim spoil that). Returns the
+/// value and the number of evaluations of the rule; `None`: use nodes.
+#[must_use]
 pub(crate) fn clipped_diffuse_split(
     l: DVec3,
     sq: (f64, f64, f64, f64),
