@@ -35,7 +35,7 @@
 //! The highlight peaks where R = V, i.e. N = H: for a directional light at
 //! N* = H; for a point light at the fixed point N* = H(N*), the mirror point
 //! that reflects the view ray into the light, found by Newton's method in
-//! the tangent plane (see [`point_peak`]; plain fixed-point iteration does not
+//! the tangent plane (see `point_peak`; plain fixed-point iteration does not
 //! converge for close lights, whose |dH/dN| reaches 1). It may not exist (a
 //! light behind the sphere); where it does, N*·L = |L + V|/2 ≥ 0, so it is
 //! lit. Near it the lobe falls off up to 1 + |dH/dN| ≤ 1 + 1/(|a − N*|·|L + V|)

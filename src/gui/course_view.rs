@@ -1,7 +1,8 @@
 //! The course window: who is working, the lesson list, the current step and
 //! the way through it. Input becomes [`LabAction`]s applied to a
-//! [`CourseLab`]; the lab grades and logs, [`lesson::render_figure`] makes
-//! every picture, and this view only lays them out.
+//! [`CourseLab`](crate::app::CourseLab); the lab grades and logs,
+//! [`lesson::render_figure`] makes every picture, and this view only lays
+//! them out.
 //!
 //! Keys: ←/→ step (when no widget has keyboard focus, since a focused
 //! widget uses the arrows itself), 1–6 or A–F pick a choice (when no text

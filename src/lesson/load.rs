@@ -50,7 +50,7 @@ fn options() -> ron::Options {
 
 /// Parses one lesson from `source`; `file` names it in errors. Never
 /// panics. Light directions are normalised (a zero one is an error later,
-/// from [`super::check`]).
+/// from `super::check`).
 pub fn parse(source: &str, file: &str) -> Result<Lesson, LessonError> {
     let mut lesson: Lesson = options().from_str(source).map_err(|e| {
         let (line, col) = (e.span.start.line, e.span.start.col);

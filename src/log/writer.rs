@@ -32,7 +32,7 @@
 //!    or a last line that is not a valid event, is appended to a sidecar file
 //!    `<log>.torn-<UTC time>` (synced, with its directory), and only then is
 //!    the log truncated to its last complete line (synced). The move is
-//!    reported in a [`Recovery`](super::Recovery). A crash between the two
+//!    reported in a [`Recovery`]. A crash between the two
 //!    steps leaves the tail in both places and the next open moves it again:
 //!    a copy too many, never one too few. Bad lines in the *middle* of the log
 //!    are left where they are; the report tool flags them.

@@ -670,7 +670,7 @@ fn finish(v: &mut Vec<f64>, lo: f64, hi: f64) {
     v.dedup_by(|a, b| (*a - *b).abs() <= eps);
 }
 
-/// Emits the quadrature nodes of the hard pixel [x0,x1]×[y0,y1] that lie
+/// Emits the quadrature nodes of the hard pixel \[x0, x1\]×\[y0, y1\] that lie
 /// inside the disk: `emit(x, y, z, w)` with weights normalised so that a
 /// constant 1 integrates to the pixel's covered fraction.
 pub(crate) fn hard_pixel_nodes(

@@ -49,7 +49,7 @@ impl Batch {
         self.spec_ranges.clear();
     }
 
-    /// Fills the batch with the image points (xs[k], y) and computes the
+    /// Fills the batch with the image points (xs\[k\], y) and computes the
     /// normal (and inside mask) of each. Lengths are set, not cleared, so a
     /// batch of the same length as before is not zeroed first.
     pub fn set_row(&mut self, xs: &[f32], y: f64) {

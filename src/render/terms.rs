@@ -1446,7 +1446,7 @@ fn corner_moments(x: f64, y: f64) -> [f64; 4] {
     [sx * sy * m[0], sy * m[1], sx * m[2], sx * sy * m[3]]
 }
 
-/// [`corner_moments`] at (xs[k], ys[k]) into `out[k]`, for every k: one
+/// [`corner_moments`] at (xs\[k\], ys\[k\]) into `out[k]`, for every k: one
 /// pass, compiled per instruction set, so the corners are taken a vector
 /// at a time.
 #[multiversion::multiversion(targets(

@@ -186,7 +186,7 @@ pub fn int_exponent(n: f32) -> Option<u32> {
 ///
 /// No logarithm, exponential or division: for n = 100 eight steps of two
 /// operations, against about forty operations for `pow_1m`. The values
-/// are taken [`POW_LANES`] at a time with every step in registers, so the
+/// are taken `POW_LANES` at a time with every step in registers, so the
 /// steps cost no loads or stores and each is a few vector operations.
 #[inline(always)]
 pub fn pow_1m_int(values: &mut [f32], n: u32) {

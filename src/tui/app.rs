@@ -1,7 +1,7 @@
-//! The terminal lab's state: who is working, the [`CourseLab`] they drive
-//! and what the view keeps beside it (the selected control, the text
-//! typed, feedback, the help). Commands become [`LabAction`]s here; the lab
-//! grades and logs.
+//! The terminal lab's state: who is working, the
+//! [`CourseLab`](crate::app::CourseLab) they drive and what the view keeps
+//! beside it (the selected control, the text typed, feedback, the help).
+//! Commands become [`LabAction`]s here; the lab grades and logs.
 
 use super::keys::{self, Command, KeyMode};
 use super::picture::{ColourMode, Pictures, Slot};

@@ -135,7 +135,7 @@ impl Widget for HalfBlocks<'_> {
 }
 
 /// The side in pixels of the largest square picture that fits in `area`
-/// (W columns by W/2 rows), even, at most [`MAX_SIDE`]; 0 if none fits.
+/// (W columns by W/2 rows), even, at most `MAX_SIDE`; 0 if none fits.
 #[must_use]
 pub fn side_for(area: Rect) -> usize {
     let side = usize::from(area.width)

@@ -4,8 +4,8 @@
 //!
 //! Everything it draws comes from the lab's state ([`Lab::shown_scene`],
 //! [`Lab::exposure`], [`Lab::terms`]) or from the core's functions over it
-//! ([`inspect`], [`light_toward`], [`lesson::beside_figure`], [`export`]);
-//! input becomes [`LabAction`]s.
+//! ([`inspect`](crate::render::inspect::inspect), [`light_toward`],
+//! [`lesson::beside_figure`], [`export`]); input becomes [`LabAction`]s.
 
 use super::{CONTROLS_WIDTH, Lab, MIN_PICTURE, Pictures, Source, paragraph, params_ui};
 use crate::app::{EXPOSURE_RANGE, LabAction, Term, light_toward};
