@@ -324,12 +324,8 @@ impl ClipBatch {
 
     /// The rule's value and bound on square k, as [`ClipBatch::rule`] left
     /// them; `None` where the square does not lie inside the disk or is
-    /// degenerate.
+    /// degenerate (there the bound is not finite).
     pub(crate) fn get(&self, k: usize) -> Option<(f64, f64)> {
-        let (_, h) = centre_and_half(self.square(k));
-        if !(h.0 > 0.0 && h.1 > 0.0) {
-            return None;
-        }
         (self.bound[k].is_finite()).then(|| (self.value[k], self.bound[k]))
     }
 }
@@ -349,7 +345,9 @@ fn batch_rule(l: DVec3, batch: &mut ClipBatch) {
         let (c, h) = centre_and_half((x0[k], x1[k], y0[k], y1[k]));
         let local = Local::at(l, c, h);
         value[k] = local.value(l.z, h);
-        bound[k] = local.bound;
+        // A degenerate square is refused as one off the disk is.
+        let proper = h.0 > 0.0 && h.1 > 0.0;
+        bound[k] = if proper { local.bound } else { f64::INFINITY };
     }
 }
 

@@ -693,11 +693,18 @@ impl Counters {
 /// The pixel square (x0, x1, y0, y1) of pixel (i, j).
 #[inline]
 fn square(i: usize, j: usize, w: usize, h: usize) -> (f64, f64, f64, f64) {
+    square_at((i as f64, j as f64), (w, h))
+}
+
+/// [`square`] of the pixel in column i and row j given as floats (as a
+/// vectorised loop converts them).
+#[inline(always)]
+fn square_at((i, j): (f64, f64), (w, h): (usize, usize)) -> (f64, f64, f64, f64) {
     (
-        x_edge(i as f64, w),
-        x_edge(i as f64 + 1.0, w),
-        y_edge(j as f64 + 1.0, h),
-        y_edge(j as f64, h),
+        x_edge(i, w),
+        x_edge(i + 1.0, w),
+        y_edge(j + 1.0, h),
+        y_edge(j, h),
     )
 }
 
@@ -1603,13 +1610,7 @@ fn clip_squares(
         &mut keep[..n],
     );
     for k in 0..n {
-        let (i, j) = (f64::from(px[k].0), f64::from(px[k].1));
-        let sq = (
-            x_edge(i, w),
-            x_edge(i + 1.0, w),
-            y_edge(j + 1.0, h),
-            y_edge(j, h),
-        );
+        let sq = square_at((f64::from(px[k].0), f64::from(px[k].1)), (w, h));
         (x0[k], x1[k], y0[k], y1[k]) = sq;
         keep[k] = u8::from(may_clip_box(a, sq));
     }
@@ -1769,6 +1770,8 @@ fn diffuse_bands<'a>(
                 // budget, on the square or split; elsewhere (mostly where
                 // the terminator meets the rim) Green's theorem, and nodes
                 // only where that is refused.
+                // (The square's own value, the common case, is taken here
+                // rather than by a call that would return it.)
                 let rule = match clip.get(k) {
                     Some((value, bound)) if bound <= budget => Some((value, 1)),
                     Some(first) => clipped_diffuse_split(l64, sq, budget, first),
@@ -1792,7 +1795,6 @@ fn diffuse_bands<'a>(
                     },
                 }
             }
-            clip_px.clear();
             let samples = integrate_hard_inline(frame, s, &hard, |x, y, z| {
                 (x * l.x + y * l.y + z * l.z).max(0.0)
             });
