@@ -2451,8 +2451,11 @@ enum Diffuse<'a> {
     /// The buffer (as long as the run).
     Stored(&'a [f32]),
     /// From z̄: x_c and z̄ of the run (as long as it), L_x, y_c·L_y and
-    /// L_z.
-    Lit(&'a [f32], &'a [f32], (f32, f32, f32)),
+    /// L_z. (The three by reference: built once a row, not packed into
+    /// registers anew for each run, which cost a stall on every run:
+    /// two 4-byte stores read back by one 8-byte load, 7 % of the
+    /// recombination's time in `perf annotate`.)
+    Lit(&'a [f32], &'a [f32], &'a (f32, f32, f32)),
 }
 
 /// [`recombine_span`] for one light, the common case: each pixel's three
@@ -2490,6 +2493,7 @@ fn recombine_one(
     let base = (frame.background, frame.ambient);
     let (kd, ks) = (fl.kd, fl.ks);
     let yl = lit.yc * lit.lm.y;
+    let lit_l = (lit.lm.x, yl, lit.lm.z);
     let mut cuts = [0, k0, k1, c0, c1, m0, m1, n];
     cuts.sort_unstable();
     for seg in cuts.windows(2) {
@@ -2503,7 +2507,7 @@ fn recombine_one(
             Diffuse::Off
         } else if interior && !(m0 <= a && b <= m1) {
             let (p, q) = (i0 + a, i0 + b);
-            Diffuse::Lit(&lit.xc[p..q], &lit.mz[p..q], (lit.lm.x, yl, lit.lm.z))
+            Diffuse::Lit(&lit.xc[p..q], &lit.mz[p..q], &lit_l)
         } else {
             Diffuse::Stored(&d[a..b])
         };
@@ -2603,7 +2607,7 @@ fn for_each_pixel(
             let d = &d[..n];
             with_spec(s, out, |k| Some(d[k]), px);
         }
-        Diffuse::Lit(xc, mz, (lx, yl, lz)) => {
+        Diffuse::Lit(xc, mz, &(lx, yl, lz)) => {
             let (xc, mz) = (&xc[..n], &mz[..n]);
             // `diffuse_row_interior`'s sum, in its order.
             let d = |k: usize| Some((xc[k] * lx + yl + mz[k] * lz).max(0.0));
