@@ -2451,10 +2451,9 @@ enum Diffuse<'a> {
     /// The buffer (as long as the run).
     Stored(&'a [f32]),
     /// From z̄: x_c and z̄ of the run (as long as it), L_x, y_c·L_y and
-    /// L_z. (The three by reference: built once a row, not packed into
-    /// registers anew for each run, which cost a stall on every run:
-    /// two 4-byte stores read back by one 8-byte load, 7 % of the
-    /// recombination's time in `perf annotate`.)
+    /// L_z, by reference to the row's: packed anew for each run, they
+    /// cost a store-forwarding stall on every run (two 4-byte stores
+    /// read back by one 8-byte load).
     Lit(&'a [f32], &'a [f32], &'a (f32, f32, f32)),
 }
 
@@ -2492,8 +2491,7 @@ fn recombine_one(
     let (m0, m1) = rel((n0, n1));
     let base = (frame.background, frame.ambient);
     let (kd, ks) = (fl.kd, fl.ks);
-    let yl = lit.yc * lit.lm.y;
-    let lit_l = (lit.lm.x, yl, lit.lm.z);
+    let lit_l = (lit.lm.x, lit.yc * lit.lm.y, lit.lm.z);
     let mut cuts = [0, k0, k1, c0, c1, m0, m1, n];
     cuts.sort_unstable();
     for seg in cuts.windows(2) {
