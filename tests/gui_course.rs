@@ -369,6 +369,8 @@ fn the_feedback_explains_every_choice_and_allows_a_retry() {
 #[test]
 fn a_multiple_choice_question_toggles_with_keys_and_checkboxes() {
     let (mut h, log) = started_at(SEVERAL_STEP);
+    // The hint names the keys of this question's three choices.
+    h.get_by_label("Pick every right answer (keys 1–3 or A–C toggle), then Submit (Enter).");
     press(&mut h, Key::A);
     press(&mut h, Key::B);
     press(&mut h, Key::B);

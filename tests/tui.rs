@@ -774,6 +774,9 @@ fn arrows_and_n_p_step_through_the_lessons() {
 #[test]
 fn digits_or_letters_choose_and_enter_submits() {
     let mut t = Tui::step(PICK_STEP);
+    // The hints name the keys of this question's three choices.
+    t.assert_shows("Pick one (keys 1–3 or a–c), then submit (Enter).");
+    t.assert_shows("1–3 or a–c pick · Enter submits");
     let selection = |t: &Tui| {
         let lab = t.app.lab().expect("started");
         lab.current_question()

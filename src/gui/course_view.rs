@@ -19,6 +19,7 @@ use crate::app::{
 use crate::lesson::{
     self, Answer, Course, Figure, LABELS, Param, ParamKind, Question, Step, params,
 };
+use crate::quiz;
 use crate::render::slides::DiagramRequest;
 use crate::render::{RenderSettings, Renderer, Scene};
 use egui::emath::GuiRounding as _;
@@ -1312,11 +1313,12 @@ fn question_ui(
         });
         ready = state.number.is_some();
     } else {
+        let keys = quiz::choice_keys(inst.choices.len(), true);
         ui.label(
             RichText::new(if inst.multiple {
-                "Pick every right answer (keys 1–6 or A–F toggle), then Submit (Enter)."
+                format!("Pick every right answer (keys {keys} toggle), then Submit (Enter).")
             } else {
-                "Pick one (keys 1–6 or A–F), then Submit (Enter)."
+                format!("Pick one (keys {keys}), then Submit (Enter).")
             })
             .weak(),
         );

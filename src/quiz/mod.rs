@@ -347,6 +347,23 @@ pub fn check_generator(g: &Generator) -> Result<(), String> {
     Ok(())
 }
 
+/// The keys that pick among `n` choices, as a hint names them: "1–3 or
+/// a–c" (capitals if `upper`), "1 or a" for one choice. A question has two
+/// to six.
+#[must_use]
+pub fn choice_keys(n: usize, upper: bool) -> String {
+    let n = n.clamp(1, LABELS.len());
+    let letter = |k: usize| {
+        let c = LABELS[k];
+        if upper { c } else { c.to_ascii_lowercase() }
+    };
+    if n == 1 {
+        format!("1 or {}", letter(0))
+    } else {
+        format!("1–{n} or {}–{}", letter(0), letter(n - 1))
+    }
+}
+
 /// Grades `response` to `instance` of `question`.
 ///
 /// Single choice: right when exactly the key's choice is picked. Multiple:
@@ -558,5 +575,15 @@ mod tests {
         assert_eq!(credit(vec![0, 1]), Some(0.0));
         assert_eq!(credit(vec![1, 3]), Some(0.0));
         assert!(grade(&q, &inst, &Response::Choices(vec![7])).is_err());
+    }
+
+    #[test]
+    fn choice_keys_name_only_the_question_s_choices() {
+        assert_eq!(choice_keys(3, false), "1–3 or a–c");
+        assert_eq!(choice_keys(6, true), "1–6 or A–F");
+        assert_eq!(choice_keys(2, true), "1–2 or A–B");
+        assert_eq!(choice_keys(1, false), "1 or a");
+        // Out of range: clamped to what the labels can name.
+        assert_eq!(choice_keys(9, false), "1–6 or a–f");
     }
 }

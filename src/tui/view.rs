@@ -9,6 +9,7 @@ use super::keys::HELP;
 use super::picture::{BESIDE, ColourMode, HalfBlocks, Slot, arrow_colour, side_for};
 use crate::app::{Feedback, Term};
 use crate::lesson::{self, Answer, Figure, LABELS, Overlay, ParamKind, Question, Step, params};
+use crate::quiz;
 use crate::render::mesh::Shading;
 use crate::shade::Model;
 use ratatui::Frame;
@@ -236,11 +237,16 @@ fn status_line(f: &mut Frame, area: Rect, s: &Session) {
     if items.is_empty() {
         let hint = match s.lab.current_step() {
             Step::Question(_) => match s.lab.current_question() {
-                Some(q) if q.instance.numeric.is_some() => "type the number · Enter submits",
-                Some(_) => "1–6 or a–f pick · Enter submits",
-                None => "",
+                Some(q) if q.instance.numeric.is_some() => {
+                    "type the number · Enter submits".to_owned()
+                }
+                Some(q) => format!(
+                    "{} pick · Enter submits",
+                    quiz::choice_keys(q.instance.choices.len(), false)
+                ),
+                None => String::new(),
             },
-            _ => "→ next · ← previous",
+            _ => "→ next · ← previous".to_owned(),
         };
         left.push(Span::styled(hint, DIM));
     } else {
@@ -1036,11 +1042,12 @@ fn question(
             DIM,
         ));
     } else {
+        let keys = quiz::choice_keys(inst.choices.len(), false);
         lines.push(Line::styled(
             if inst.multiple {
-                "Pick every right answer (keys 1–6 or a–f toggle), then submit (Enter)."
+                format!("Pick every right answer (keys {keys} toggle), then submit (Enter).")
             } else {
-                "Pick one (keys 1–6 or a–f), then submit (Enter)."
+                format!("Pick one (keys {keys}), then submit (Enter).")
             },
             DIM,
         ));
