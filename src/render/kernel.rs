@@ -460,19 +460,38 @@ pub(crate) fn shade_chord(
                     chord_factor(lobe, frame.shininess, (l, hv), p, sv);
                 });
             }
-            let lit = |k: usize| -> [f32; 3] {
-                let v = lambert(points.n(k), l);
-                std::array::from_fn(|c| base[c] + kd[c] * v)
-            };
-            for k in 0..k0 {
-                out[k] = lit(k);
-            }
-            for k in k0..k1 {
-                let (d, v) = (lit(k), sv[k - k0]);
-                out[k] = std::array::from_fn(|c| d[c] + ks[c] * v);
-            }
-            for k in k1..n {
-                out[k] = lit(k);
+            let grey =
+                |c: [f32; 3]| c[0].to_bits() == c[1].to_bits() && c[1].to_bits() == c[2].to_bits();
+            if grey(base) && grey(kd) && grey(ks) {
+                // Every channel the same sum of the same values: one
+                // channel, written three times (the same bits, a third of
+                // the arithmetic, and no shuffles of three into one).
+                let (b, kd, ks) = (base[0], kd[0], ks[0]);
+                let lit = |k: usize| b + kd * lambert(points.n(k), l);
+                for k in 0..k0 {
+                    out[k] = [lit(k); 3];
+                }
+                for k in k0..k1 {
+                    out[k] = [lit(k) + ks * sv[k - k0]; 3];
+                }
+                for k in k1..n {
+                    out[k] = [lit(k); 3];
+                }
+            } else {
+                let lit = |k: usize| -> [f32; 3] {
+                    let v = lambert(points.n(k), l);
+                    std::array::from_fn(|c| base[c] + kd[c] * v)
+                };
+                for k in 0..k0 {
+                    out[k] = lit(k);
+                }
+                for k in k0..k1 {
+                    let (d, v) = (lit(k), sv[k - k0]);
+                    out[k] = std::array::from_fn(|c| d[c] + ks[c] * v);
+                }
+                for k in k1..n {
+                    out[k] = lit(k);
+                }
             }
             from = 1;
         }
@@ -682,7 +701,13 @@ mod tests {
         let mut checked = 0;
         for lights in &light_sets {
             for model in [Model::Lambert, Model::Phong, Model::BlinnPhong] {
-                for (kd, shininess) in [(0.6, 30.0), (0.0, 1000.0)] {
+                // A coloured material, and a white one: under the white
+                // light every channel is the same sum (the grey path).
+                for (kd, shininess, diffuse_color) in [
+                    (0.6, 30.0, Vec3::new(0.8, 0.5, 0.3)),
+                    (0.0, 1000.0, Vec3::new(0.8, 0.5, 0.3)),
+                    (0.6, 30.0, Vec3::ONE),
+                ] {
                     let scene = Scene {
                         material: Material {
                             ka: 0.1,
@@ -690,7 +715,7 @@ mod tests {
                             ks: 0.3,
                             shininess,
                             ambient_color: Vec3::ONE,
-                            diffuse_color: Vec3::new(0.8, 0.5, 0.3),
+                            diffuse_color,
                             specular_color: Vec3::ONE,
                         },
                         model,
