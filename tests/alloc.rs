@@ -10,6 +10,13 @@
 //! bound, a quarter of a block a frame, allows those and catches any
 //! allocation made every frame.
 //!
+//! On a busy machine one worker may sit out the whole warm-up (another
+//! process holds its core), and its scratch then grows from empty the first
+//! time it takes bands: a few dozen allocations, once. Each case is
+//! therefore counted over three runs of its frames and judged by the
+//! fewest: growth happens in one run, an allocation made every frame in
+//! all three.
+//!
 //! One test in this file: dhat allows one profiler a process.
 
 use glam::Vec3;
@@ -93,10 +100,13 @@ fn a_warm_frame_does_not_allocate() {
     }
     let _profiler = dhat::Profiler::builder().testing().build();
     for (name, scene, settings, kind) in cases {
-        let before = dhat::HeapStats::get().total_blocks;
-        frames(scene, settings, kind);
-        let blocks = dhat::HeapStats::get().total_blocks - before;
-        eprintln!("{name}: {blocks} heap blocks over {FRAMES} frames");
+        let runs: [u64; 3] = std::array::from_fn(|_| {
+            let before = dhat::HeapStats::get().total_blocks;
+            frames(scene, settings, kind);
+            dhat::HeapStats::get().total_blocks - before
+        });
+        let blocks = runs.into_iter().min().expect("three runs");
+        eprintln!("{name}: {runs:?} heap blocks in three runs of {FRAMES} frames");
         // One a frame would be FRAMES; rayon's queue takes about one per
         // 30 frames, and a worker's scratch may still grow once or twice
         // if a band it had not yet taken needs more room.
