@@ -154,6 +154,15 @@ pub(crate) fn chord(xs: &[f32], y: f64) -> std::ops::Range<usize> {
     i0..i1.max(i0)
 }
 
+/// Whether every channel of `c` has the same bits: then a sum of such
+/// colours is one channel's sum written three times, with the same bits
+/// and a third of the arithmetic (the grey paths of centre mode and the
+/// recombination).
+#[inline(always)]
+pub(crate) fn is_grey(c: [f32; 3]) -> bool {
+    c[0].to_bits() == c[1].to_bits() && c[1].to_bits() == c[2].to_bits()
+}
+
 /// Fills pixels with one colour, eight pixels per copy.
 pub(crate) fn fill_rgb(out: &mut [[f32; 3]], c: [f32; 3]) {
     let pattern: [[f32; 3]; 8] = [c; 8];
@@ -460,9 +469,7 @@ pub(crate) fn shade_chord(
                     chord_factor(lobe, frame.shininess, (l, hv), p, sv);
                 });
             }
-            let grey =
-                |c: [f32; 3]| c[0].to_bits() == c[1].to_bits() && c[1].to_bits() == c[2].to_bits();
-            if grey(base) && grey(kd) && grey(ks) {
+            if is_grey(base) && is_grey(kd) && is_grey(ks) {
                 // Every channel the same sum of the same values: one
                 // channel, written three times (the same bits, a third of
                 // the arithmetic, and no shuffles of three into one).

@@ -49,7 +49,7 @@ use super::clip::{ClipBatch, clipped_diffuse_split};
 use super::film::Film;
 use super::frame::{Frame, FrameLight, FrameLightKind, Lobe, ceil_clamped, lobe_bounds};
 use super::green;
-use super::kernel::{by_lobe, centre_row_x, fill_rgb, keep_if};
+use super::kernel::{by_lobe, centre_row_x, fill_rgb, is_grey, keep_if};
 use super::renderer::{BAND, for_bands, thread_scratch};
 use super::terminator::TerminatorMask;
 use super::view::{EXTENT, x_edge, y_edge};
@@ -2530,8 +2530,7 @@ fn recombine_run(
     out: &mut [[f32; 3]],
 ) {
     let ab = [a[0] - bg[0], a[1] - bg[1], a[2] - bg[2]];
-    let grey = |c: [f32; 3]| c[0].to_bits() == c[1].to_bits() && c[1].to_bits() == c[2].to_bits();
-    if grey(bg) && grey(ab) && grey(kd) && grey(ks) {
+    if is_grey(bg) && is_grey(ab) && is_grey(kd) && is_grey(ks) {
         // Every channel the same sum of the same values: one channel,
         // written three times (the same bits, a third of the arithmetic
         // and no shuffles of three channels into one).
