@@ -368,10 +368,17 @@ fn blinn_phong_aa() {
 /// Asserts that aa keeps its own error bound, the default 1e-5 (not just
 /// 1/255), in every pixel of each named scene, against the reference.
 fn assert_aa_within_its_own_bound(cases: Vec<(String, Scene)>) {
-    let settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
+    assert_aa_within(cases, RenderSettings::default().tolerance);
+}
+
+/// [`assert_aa_within_its_own_bound`] at the tolerance `tol`.
+fn assert_aa_within(cases: Vec<(String, Scene)>, tol: f32) {
+    let mut settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
+    settings.tolerance = tol;
     let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
     let mut failures = Vec::new();
     for (name, scene) in cases {
+        let name = format!("{name}, tolerance {tol:e}");
         let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
         assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{name}");
         let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
@@ -417,6 +424,31 @@ fn aa_keeps_its_tolerance_where_the_terminator_hugs_the_rim() {
         })
         .collect();
     assert_aa_within_its_own_bound(cases);
+}
+
+/// At looser tolerances, up to the Foundation's own 1/255, aa keeps each
+/// in every pixel: Lambert under three lights (the clipped rule at the
+/// terminator with a wider budget, so fewer splits) and the combined scene
+/// (the specular cap culled at a higher level too). The speed targets are
+/// also quoted at 1/255, the Foundation's bound (see the README's Speed
+/// section).
+#[test]
+fn aa_keeps_looser_tolerances() {
+    for tol in [1e-3, 1.0 / 255.0] {
+        let mut cases: Vec<(String, Scene)> = [
+            Vec3::ONE,
+            Vec3::new(0.9, -0.3, 0.1),
+            Vec3::new(0.5, 0.5, -0.2),
+        ]
+        .into_iter()
+        .map(|dir| {
+            let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir.normalize());
+            (format!("lambert, L = {dir}"), scene)
+        })
+        .collect();
+        cases.extend(combined_cases().into_iter().map(|c| (c.name, c.scene)));
+        assert_aa_within(cases, tol);
+    }
 }
 
 #[test]
@@ -485,13 +517,20 @@ fn mixed_lights_aa() {
     run_family("mixed lights", mixed_cases(), PixelMode::Aa);
 }
 
-/// The 8-bit PNG, written and decoded, against round(255·srgb(reference)).
+/// The 8-bit PNG, written and decoded, against round(255·srgb(reference)),
+/// at the default tolerance and at the Foundation's own aa bound, 1/255
+/// (the speed targets' condition, see the README's Speed section).
 #[test]
 fn combined_png_is_the_correctly_rounded_srgb_of_the_reference() {
     let dir = tempfile::tempdir().expect("a temp dir");
-    let settings = RenderSettings::new(SIZE, SIZE);
     let mut failures = Vec::new();
-    for case in combined_cases() {
+    let tolerances = [RenderSettings::default().tolerance, AA_BOUND as f32];
+    for (case, tol) in combined_cases()
+        .iter()
+        .flat_map(|c| tolerances.map(|t| (c, t)))
+    {
+        let mut settings = RenderSettings::new(SIZE, SIZE);
+        settings.tolerance = tol;
         let r = Reference::new(&case.scene);
         let img = r.aa_image(SIZE, SIZE, Quality::STANDARD);
         assert!(
@@ -524,8 +563,8 @@ fn combined_png_is_the_correctly_rounded_srgb_of_the_reference() {
         let frac = equal as f64 / (SIZE * SIZE) as f64;
         let (i, j, c, lin, w, g) = worst_at;
         let line = format!(
-            "png {}: {:.4} % of pixels equal the correctly rounded sRGB; worst off by {worst} \
-             at ({i}, {j}) channel {c}: reference {lin:.9} → {w}, PNG {g}",
+            "png {}, tolerance {tol:e}: {:.4} % of pixels equal the correctly rounded sRGB; \
+             worst off by {worst} at ({i}, {j}) channel {c}: reference {lin:.9} → {w}, PNG {g}",
             case.name,
             100.0 * frac
         );
