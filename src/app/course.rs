@@ -131,6 +131,10 @@ pub enum LabAction {
     /// Open a lesson (by index in the course) at its first step, or where
     /// the student left off.
     OpenLesson(usize),
+    /// Open a lesson (by index) straight at a step (by index), as a launch
+    /// with `--step` does: the one step shown is the one logged. A step
+    /// beyond the lesson's opens it as [`LabAction::OpenLesson`] would.
+    OpenLessonAt(usize, usize),
     NextStep,
     PrevStep,
     GoToStep(usize),
@@ -678,25 +682,8 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     /// Applies one action.
     pub fn apply(&mut self, action: LabAction) -> LabOutcome {
         match action {
-            LabAction::OpenLesson(i) => {
-                if i >= self.course.lessons.len() {
-                    return LabOutcome::Unchanged;
-                }
-                self.lesson = i;
-                let l = &self.course.lessons[i];
-                self.step = self
-                    .earlier
-                    .get(&l.id)
-                    .and_then(|p| p.last_step)
-                    .filter(|&s| s < l.steps.len())
-                    .unwrap_or(0);
-                let mut e = self.event(EventKind::LessonOpen);
-                e.lesson = Some(self.course.lessons[i].id.clone());
-                if let LabOutcome::LogError(m) = self.emit(e) {
-                    return LabOutcome::LogError(m);
-                }
-                self.view_step()
-            }
+            LabAction::OpenLesson(i) => self.open_lesson(i, None),
+            LabAction::OpenLessonAt(i, step) => self.open_lesson(i, Some(step)),
             LabAction::NextStep => self.go(self.step + 1),
             LabAction::PrevStep => match self.step.checked_sub(1) {
                 Some(s) => self.go(s),
@@ -866,6 +853,33 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 self.emit(e)
             }
         }
+    }
+
+    /// Opens lesson `i` at `step` if the lesson has it, else where the
+    /// student left off in it (or its first step): the lesson's opening,
+    /// then the view of that one step.
+    fn open_lesson(&mut self, i: usize, step: Option<usize>) -> LabOutcome {
+        if i >= self.course.lessons.len() {
+            return LabOutcome::Unchanged;
+        }
+        self.lesson = i;
+        let l = &self.course.lessons[i];
+        let steps = l.steps.len();
+        self.step = step
+            .filter(|&s| s < steps)
+            .or_else(|| {
+                self.earlier
+                    .get(&l.id)
+                    .and_then(|p| p.last_step)
+                    .filter(|&s| s < steps)
+            })
+            .unwrap_or(0);
+        let mut e = self.event(EventKind::LessonOpen);
+        e.lesson = Some(l.id.clone());
+        if let LabOutcome::LogError(m) = self.emit(e) {
+            return LabOutcome::LogError(m);
+        }
+        self.view_step()
     }
 
     fn go(&mut self, step: usize) -> LabOutcome {

@@ -147,18 +147,19 @@ pub fn start(pending: &mut Option<Pending>, typed: &str) -> Result<Option<Starte
         // Where the student left off in an earlier session.
         _ => lab.last_lesson().unwrap_or(0),
     };
-    outcomes.push(lab.apply(LabAction::OpenLesson(open)));
-    if let Some(s) = step {
-        let steps = lab.current_lesson().steps.len();
-        if s < steps {
-            outcomes.push(lab.apply(LabAction::GoToStep(s)));
-        } else {
+    let steps = lab.course().lessons.get(open).map_or(0, |l| l.steps.len());
+    let action = match step {
+        Some(s) if s < steps => LabAction::OpenLessonAt(open, s),
+        Some(_) => {
             note = Some(format!(
                 "This lesson has steps 0 to {}; opened step 0.",
                 steps.saturating_sub(1)
             ));
+            LabAction::OpenLessonAt(open, 0)
         }
-    }
+        None => LabAction::OpenLesson(open),
+    };
+    outcomes.push(lab.apply(action));
     Ok(Some(Started {
         lab,
         outcomes,
@@ -220,34 +221,81 @@ mod tests {
         assert!(s.note.unwrap().starts_with("This lesson has steps 0 to "));
     }
 
+    /// A recorder whose events the test reads back.
+    struct Shared(Arc<Mutex<Vec<Event>>>);
+
+    impl Recorder for Shared {
+        fn record(&mut self, e: Event) -> Result<(), String> {
+            self.0.lock().unwrap().push(e);
+            Ok(())
+        }
+        fn has_unsaved(&self) -> bool {
+            false
+        }
+    }
+
+    /// Launches at `lesson` and `step` over a log holding `history`; the
+    /// lab and the events the launch recorded.
+    fn launch(lesson: &str, step: usize, history: Vec<Event>) -> (Started, Vec<Event>) {
+        let log = Arc::new(Mutex::new(Vec::new()));
+        let shared = Arc::clone(&log);
+        let mut p = pending(Some(lesson), Some(step), Vec::new());
+        if let Some(p) = &mut p {
+            p.recorder = Box::new(move |_| {
+                Ok(Box::new(WithHistory {
+                    inner: Shared(shared),
+                    history,
+                }) as Box<dyn Recorder + Send>)
+            });
+        }
+        let started = start(&mut p, "ada").unwrap().unwrap();
+        let events = log.lock().unwrap().clone();
+        (started, events)
+    }
+
     #[test]
     fn without_a_lesson_the_lab_reopens_the_one_last_viewed() {
         // A first session that viewed a step of the third lesson.
-        let log = Arc::new(Mutex::new(Vec::new()));
-        struct Shared(Arc<Mutex<Vec<Event>>>);
-        impl Recorder for Shared {
-            fn record(&mut self, e: Event) -> Result<(), String> {
-                self.0.lock().unwrap().push(e);
-                Ok(())
-            }
-            fn has_unsaved(&self) -> bool {
-                false
-            }
-        }
         let course = crate::lesson::load_embedded().expect("the built-in course");
         let third = course.lessons[2].id.clone();
-        let shared = Arc::clone(&log);
-        let mut first = Some(Pending {
-            course,
-            lesson: Some(third.clone()),
-            step: Some(1),
-            recorder: Box::new(move |_| Ok(Box::new(Shared(shared)) as Box<dyn Recorder + Send>)),
-        });
-        drop(start(&mut first, "ada").unwrap().unwrap());
-        let history = log.lock().unwrap().clone();
+        let (_, history) = launch(&third, 1, vec![]);
         let mut again = pending(None, None, history);
         let s = start(&mut again, "ada").unwrap().unwrap();
         assert_eq!(s.lab.current_lesson().id, third);
+    }
+
+    /// The steps of the step views among `events`, in order.
+    fn views(events: &[Event]) -> Vec<Option<usize>> {
+        events
+            .iter()
+            .filter(|e| matches!(e.event, crate::log::EventKind::StepView))
+            .map(|e| e.step)
+            .collect()
+    }
+
+    #[test]
+    fn a_launch_at_a_step_logs_the_view_of_that_step_alone() {
+        // An earlier session left the lesson at step 1, where opening it
+        // would go; a launch at step 3 shows step 3 and logs no view of
+        // step 1 (nor of step 0), which the student never saw.
+        let (first, earlier) = launch("specular", 1, vec![]);
+        assert_eq!(first.lab.position().1, 1);
+        assert_eq!(views(&earlier), [Some(1)]);
+        let (s, events) = launch("specular", 3, earlier.clone());
+        assert_eq!(s.lab.position().1, 3);
+        assert_eq!(views(&events), [Some(3)]);
+        let opened: Vec<_> = events
+            .iter()
+            .filter(|e| matches!(e.event, crate::log::EventKind::LessonOpen))
+            .map(|e| e.lesson.as_deref())
+            .collect();
+        assert_eq!(opened, [Some("specular")]);
+        // A step the lesson lacks: step 0, as the note says, and not the
+        // earlier session's step.
+        let (s, events) = launch("specular", 999, earlier);
+        assert_eq!(s.lab.position().1, 0);
+        assert!(s.note.unwrap().starts_with("This lesson has steps 0 to "));
+        assert_eq!(views(&events), [Some(0)]);
     }
 
     #[test]
