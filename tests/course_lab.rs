@@ -225,3 +225,46 @@ fn an_exam_copy_is_answered_ungraded_and_graded_by_the_key() {
         r.csv()
     );
 }
+
+/// A log on a full disk: every event is held, none saved.
+struct Full(Vec<Event>);
+
+impl shadelab::app::Recorder for Full {
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        self.0.push(event);
+        Err("the disk is full".into())
+    }
+    fn has_unsaved(&self) -> bool {
+        !self.0.is_empty()
+    }
+}
+
+#[test]
+fn a_lesson_opens_at_its_question_though_the_log_cannot_be_written() {
+    let course = lesson::load_course(vec![("tiny.ron".into(), LESSON.into())], Assets::Embedded)
+        .expect("the lesson is valid");
+    let clock = FakeClock {
+        secs: Cell::new(0),
+        millis: Cell::new(0),
+    };
+    let (mut lab, _) = CourseLab::new(course, "ada", "s-1", Full(Vec::new()), clock);
+    // Straight at the question (a launch with --step), and then again
+    // from the lesson list, which reopens it where the student was.
+    for action in [LabAction::OpenLessonAt(0, 1), LabAction::OpenLesson(0)] {
+        let out = lab.apply(action);
+        assert_eq!(out, LabOutcome::LogError("the disk is full".into()));
+        assert_eq!(lab.position(), (0, 1));
+        assert!(lab.current_question().is_some(), "the question is drawn");
+    }
+    // The opening and the view are held, to be retried, not lost.
+    let held: Vec<_> = lab.recorder().0.iter().map(|e| e.to_line()).collect();
+    let views = held.iter().filter(|l| l.contains("\"step_view\"")).count();
+    let opens = held
+        .iter()
+        .filter(|l| l.contains("\"lesson_open\""))
+        .count();
+    assert_eq!((opens, views), (2, 2), "{held:#?}");
+    // And the question answers as usual.
+    let _ = lab.apply(LabAction::Choose(1));
+    assert!(matches!(lab.apply(LabAction::Submit), LabOutcome::Graded(f) if f.log_error.is_some()));
+}

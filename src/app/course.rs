@@ -128,8 +128,8 @@ impl Clock for SystemClock {
 /// One change a student asks for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum LabAction {
-    /// Open a lesson (by index in the course) at its first step, or where
-    /// the student left off.
+    /// Open a lesson (by index in the course) where the student left it,
+    /// in this session or else in an earlier one, or at its first step.
     OpenLesson(usize),
     /// Open a lesson (by index) straight at a step (by index), as a launch
     /// with `--step` does: the one step shown is the one logged. A step
@@ -337,6 +337,9 @@ pub struct CourseLab<R: Recorder, C: Clock> {
     /// where each lesson reopens (its last step viewed), and what the front
     /// end marks as done. A reset lesson starts afresh.
     earlier: HashMap<String, LessonProgress>,
+    /// The step each lesson (by id) was left at in this session: where it
+    /// reopens, before the earlier sessions' step.
+    left_at: HashMap<String, usize>,
     /// The lesson this student last viewed in an earlier session (by id).
     last_lesson: Option<String>,
 }
@@ -377,6 +380,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             recorder,
             clock,
             earlier,
+            left_at: HashMap::new(),
             last_lesson,
         };
         let e = lab.event(EventKind::SessionStart);
@@ -628,6 +632,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
 
     fn view_step(&mut self) -> LabOutcome {
         let l = &self.course.lessons[self.lesson];
+        self.left_at.insert(l.id.clone(), self.step);
         let mut e = self.event(EventKind::StepView);
         e.lesson = Some(l.id.clone());
         e.step = Some(self.step);
@@ -843,8 +848,12 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
                 match &lesson {
                     Some(id) => {
                         self.earlier.remove(id);
+                        self.left_at.remove(id);
                     }
-                    None => self.earlier.clear(),
+                    None => {
+                        self.earlier.clear();
+                        self.left_at.clear();
+                    }
                 }
                 self.emit(e)
             }
@@ -856,8 +865,9 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
     }
 
     /// Opens lesson `i` at `step` if the lesson has it, else where the
-    /// student left off in it (or its first step): the lesson's opening,
-    /// then the view of that one step.
+    /// student left it (this session's step, then the earlier sessions'),
+    /// else at its first step: the lesson's opening, then the view of that
+    /// one step.
     fn open_lesson(&mut self, i: usize, step: Option<usize>) -> LabOutcome {
         if i >= self.course.lessons.len() {
             return LabOutcome::Unchanged;
@@ -867,6 +877,7 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
         let steps = l.steps.len();
         self.step = step
             .filter(|&s| s < steps)
+            .or_else(|| self.left_at.get(&l.id).copied().filter(|&s| s < steps))
             .or_else(|| {
                 self.earlier
                     .get(&l.id)
@@ -876,10 +887,14 @@ impl<R: Recorder, C: Clock> CourseLab<R, C> {
             .unwrap_or(0);
         let mut e = self.event(EventKind::LessonOpen);
         e.lesson = Some(l.id.clone());
-        if let LabOutcome::LogError(m) = self.emit(e) {
-            return LabOutcome::LogError(m);
+        // A log that cannot be written holds the event: the lesson opens
+        // all the same, and its step is viewed (and its question drawn).
+        let opened = self.emit(e);
+        let viewed = self.view_step();
+        match opened {
+            LabOutcome::LogError(_) => opened,
+            _ => viewed,
         }
-        self.view_step()
     }
 
     fn go(&mut self, step: usize) -> LabOutcome {
