@@ -22,11 +22,11 @@
 //!   The crossing test itself runs only in the blocks of pixels that the
 //!   terminator comes near (`terminator`), a few per row.
 //! - S̄_l (geometry, L_l, the model and the exponent): evaluated only where
-//!   the lobe can exceed a hundredth of the error bound (the analytic cull
+//!   the lobe can exceed a quarter of its error bound (the analytic cull
 //!   radius about the peak normal H, tested per pixel in 3-D: near the rim
 //!   z alone keeps N far from H), by the smooth-pixel rule from centre
-//!   samples where its stencil is clean and its error estimate small, by
-//!   nodes elsewhere.
+//!   samples where its stencil is clean and its error estimate within the
+//!   rest of the bound ([`SPEC_CULL`], [`SPEC_RULE`]), by nodes elsewhere.
 //!
 //! With one light (the common case) the passes a change needs and the
 //! recombination run band by band in one parallel loop: a band's D̄ and S̄
@@ -64,6 +64,20 @@ use std::sync::{Mutex, PoisonError};
 
 /// Pixel centres beyond a pixel that the smooth-pixel rule reads.
 const HALO: usize = STENCIL_HALO;
+
+/// The share of S̄'s error bound that culling the lobe takes: the factor
+/// is evaluated only where it can exceed this share of the bound. A pixel
+/// set to 0 beyond the cull loses at most that much, and one whose
+/// stencil reads a culled centre (0 in place of a value below the cull
+/// level) at most the stencil's Σ|weight| (1.024) times it. (A hundredth
+/// until 2026-12-24: a quarter evaluates 16 % fewer of the target
+/// scene's centres, and its frame takes 0.95× the time.)
+const SPEC_CULL: f32 = 0.25;
+
+/// The share of S̄'s bound the smooth-pixel rule's error estimate may take:
+/// what the cull leaves, 1 − 1.024·[`SPEC_CULL`] = 0.744, rounded down
+/// (the test `the_cull_and_the_rule_share_the_specular_bound`).
+const SPEC_RULE: f32 = 0.7;
 
 /// How far beyond a pixel the terminator mask looks: none, since the
 /// diffuse and specular passes both test a pixel's own square (the
@@ -2085,14 +2099,14 @@ impl SpecPass<'_> {
     }
 
     /// Whether the lobe may be taken by `pow_1m_near`: the factor it drops
-    /// is below the pass's cull level, a hundredth of its bound (the
-    /// frame's own `near` is for the frame's level, which may be looser).
+    /// is below the pass's cull level, [`SPEC_CULL`] of its bound (the
+    /// frame's own `near` is for the frame's level, which is another).
     fn near(&self) -> bool {
         self.frame.lights[0].specular
-            && near_suffices(f64::from(self.shininess), f64::from(self.tol) * 0.01)
+            && near_suffices(f64::from(self.shininess), f64::from(self.tol * SPEC_CULL))
     }
 
-    /// Where the factor can exceed a hundredth of the bound, for a
+    /// Where the factor can exceed [`SPEC_CULL`] of the bound, for a
     /// directional light: the lobe located at that cull level (its peak
     /// and cull radius, `f64::INFINITY` if unbounded; None: no lobe).
     fn reach(&self) -> Option<Option<Lobe>> {
@@ -2100,7 +2114,7 @@ impl SpecPass<'_> {
         let FrameLightKind::Directional { hv, .. } = light.kind else {
             return None;
         };
-        let cull = f64::from(self.tol) * 0.01;
+        let cull = f64::from(self.tol * SPEC_CULL);
         Some(hv.defined.then(|| {
             let mut lobe = lobe_bounds(
                 self.model,
@@ -2271,7 +2285,7 @@ impl SpecPass<'_> {
                         spec_pixels(
                             l,
                             (&cols.xc[a..b], &cols.far2_f32[a..b]),
-                            (cy as f32, fy2 as f32, half, self.tol),
+                            (cy as f32, fy2 as f32, half, self.tol * SPEC_RULE),
                             (&geo.deep[at + a..at + b], &geo.cov[at + a..at + b]),
                             (&val[a - g0..b - g0], &err[a - g0..b - g0]),
                             (
@@ -2736,6 +2750,32 @@ mod tests {
     /// power; the lobe itself moves by less than 1e-7 between them) agree
     /// that closely in every pixel, and differ somewhere, so the integer
     /// path was taken.
+    #[test]
+    fn the_cull_and_the_rule_share_the_specular_bound() {
+        // The stencil's Σ|weight|, by impulses of either sign at each centre
+        // of a 5×5 grid (the rule floors its value at 0, so one of the two
+        // gives the weight's size).
+        let (gw, rows) = (2 * HALO + 1, 2 * HALO + 1);
+        let mut sum = 0.0f64;
+        for at in 0..gw * rows {
+            let mut size = 0.0f32;
+            for sign in [1.0f32, -1.0] {
+                let mut g = vec![0.0f32; gw * rows];
+                g[at] = sign;
+                let (mut value, mut err) = (vec![0.0f32; gw], vec![0.0f32; gw]);
+                smooth_rule_row_first(&g, (gw, HALO), (HALO, HALO + 1), &mut value, &mut err);
+                size = size.max(value[HALO]);
+            }
+            sum += f64::from(size);
+        }
+        // The centre's own weight, and twelve neighbours' small ones.
+        assert!((1.0..1.03).contains(&sum), "Σ|weight| = {sum}");
+        // What a culled centre can cost a pixel, and the rule's share.
+        let rule = f64::from(SPEC_RULE);
+        assert!(rule + sum * f64::from(SPEC_CULL) <= 1.0, "{sum}");
+        assert!(rule > 0.5 && SPEC_CULL > 0.0);
+    }
+
     #[test]
     fn integer_exponents_agree_with_the_general_power() {
         let (w, h) = (160, 144);
