@@ -2744,12 +2744,8 @@ mod tests {
         s
     }
 
-    /// An integer exponent that `pow_1m_int` takes gives S̄ within its
-    /// absolute bound (21u ≈ 1.3e-6; 1.8e-7 seen) of the general power's:
-    /// n and the next float above it (not an integer, so the general
-    /// power; the lobe itself moves by less than 1e-7 between them) agree
-    /// that closely in every pixel, and differ somewhere, so the integer
-    /// path was taken.
+    /// The cull's share of S̄'s bound, times what a culled centre can cost
+    /// a pixel (the stencil's Σ|weight|), leaves the smooth rule its share.
     #[test]
     fn the_cull_and_the_rule_share_the_specular_bound() {
         // The stencil's Σ|weight|, by impulses of either sign at each centre
@@ -2776,6 +2772,12 @@ mod tests {
         assert!(rule > 0.5 && SPEC_CULL > 0.0);
     }
 
+    /// An integer exponent that `pow_1m_int` takes gives S̄ within its
+    /// absolute bound (21u ≈ 1.3e-6; 1.8e-7 seen) of the general power's:
+    /// n and the next float above it (not an integer, so the general
+    /// power; the lobe itself moves by less than 1e-7 between them) agree
+    /// that closely in every pixel, and differ somewhere, so the integer
+    /// path was taken.
     #[test]
     fn integer_exponents_agree_with_the_general_power() {
         let (w, h) = (160, 144);
