@@ -368,24 +368,26 @@ fn blinn_phong_aa() {
 /// Asserts that aa keeps its own error bound, the default 1e-5 (not just
 /// 1/255), in every pixel of each named scene, against the reference.
 fn assert_aa_within_its_own_bound(cases: Vec<(String, Scene)>) {
-    assert_aa_within(cases, RenderSettings::default().tolerance);
+    assert_aa_within(cases, &[RenderSettings::default().tolerance]);
 }
 
-/// [`assert_aa_within_its_own_bound`] at the tolerance `tol`.
-fn assert_aa_within(cases: Vec<(String, Scene)>, tol: f32) {
-    let mut settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
-    settings.tolerance = tol;
-    let bound = f64::from(settings.tolerance) + reference::ESTIMATE_LIMIT;
+/// [`assert_aa_within_its_own_bound`] at each tolerance of `tols` (one
+/// reference per scene for all of them).
+fn assert_aa_within(cases: Vec<(String, Scene)>, tols: &[f32]) {
     let mut failures = Vec::new();
     for (name, scene) in cases {
-        let name = format!("{name}, tolerance {tol:e}");
         let img = Reference::new(&scene).aa_image(SIZE, SIZE, Quality::STANDARD);
         assert!(img.max_err() <= reference::ESTIMATE_LIMIT, "{name}");
-        let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
-        let line = describe(&name, &st, bound);
-        eprintln!("{line}");
-        if st.over_bound > 0 {
-            failures.push(line);
+        for &tol in tols {
+            let mut settings = RenderSettings::new(SIZE, SIZE).with_pixel(PixelMode::Aa);
+            settings.tolerance = tol;
+            let bound = f64::from(tol) + reference::ESTIMATE_LIMIT;
+            let st = compare(&render(&scene, &settings), |i, j| img.get(i, j), bound);
+            let line = describe(&format!("{name}, tolerance {tol:e}"), &st, bound);
+            eprintln!("{line}");
+            if st.over_bound > 0 {
+                failures.push(line);
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -434,21 +436,19 @@ fn aa_keeps_its_tolerance_where_the_terminator_hugs_the_rim() {
 /// section).
 #[test]
 fn aa_keeps_looser_tolerances() {
-    for tol in [1e-3, 1.0 / 255.0] {
-        let mut cases: Vec<(String, Scene)> = [
-            Vec3::ONE,
-            Vec3::new(0.9, -0.3, 0.1),
-            Vec3::new(0.5, 0.5, -0.2),
-        ]
-        .into_iter()
-        .map(|dir| {
-            let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir.normalize());
-            (format!("lambert, L = {dir}"), scene)
-        })
-        .collect();
-        cases.extend(combined_cases().into_iter().map(|c| (c.name, c.scene)));
-        assert_aa_within(cases, tol);
-    }
+    let mut cases: Vec<(String, Scene)> = [
+        Vec3::ONE,
+        Vec3::new(0.9, -0.3, 0.1),
+        Vec3::new(0.5, 0.5, -0.2),
+    ]
+    .into_iter()
+    .map(|dir| {
+        let scene = white_scene(Model::Lambert, 0.0, 1.0, 0.0, 1.0, dir.normalize());
+        (format!("lambert, L = {dir}"), scene)
+    })
+    .collect();
+    cases.extend(combined_cases().into_iter().map(|c| (c.name, c.scene)));
+    assert_aa_within(cases, &[1e-3, 1.0 / 255.0]);
 }
 
 #[test]
@@ -525,52 +525,50 @@ fn combined_png_is_the_correctly_rounded_srgb_of_the_reference() {
     let dir = tempfile::tempdir().expect("a temp dir");
     let mut failures = Vec::new();
     let tolerances = [RenderSettings::default().tolerance, AA_BOUND as f32];
-    for (case, tol) in combined_cases()
-        .iter()
-        .flat_map(|c| tolerances.map(|t| (c, t)))
-    {
-        let mut settings = RenderSettings::new(SIZE, SIZE);
-        settings.tolerance = tol;
-        let r = Reference::new(&case.scene);
-        let img = r.aa_image(SIZE, SIZE, Quality::STANDARD);
+    for case in combined_cases() {
+        let img = Reference::new(&case.scene).aa_image(SIZE, SIZE, Quality::STANDARD);
         assert!(
             img.max_err() <= reference::ESTIMATE_LIMIT,
             "reference did not converge"
         );
-        let film = render(&case.scene, &settings);
-        let path = dir.path().join("combined.png");
-        film.write(&path).expect("the PNG is written");
-        let png = image::open(&path).expect("the PNG decodes").to_rgb8();
-        assert_eq!(png.dimensions(), (SIZE as u32, SIZE as u32));
-        let (mut equal, mut worst, mut worst_at) = (0usize, 0i32, (0, 0, 0, 0.0, 0u8, 0u8));
-        for j in 0..SIZE {
-            for i in 0..SIZE {
-                let got = png.get_pixel(i as u32, j as u32).0;
-                let want = img.get(i, j);
-                let mut same = true;
-                for c in 0..3 {
-                    let w = reference::srgb8_exact(want[c]);
-                    let d = (i32::from(got[c]) - i32::from(w)).abs();
-                    same &= d == 0;
-                    if d > worst {
-                        worst = d;
-                        worst_at = (i, j, c, want[c], w, got[c]);
+        for tol in tolerances {
+            let mut settings = RenderSettings::new(SIZE, SIZE);
+            settings.tolerance = tol;
+            let film = render(&case.scene, &settings);
+            let path = dir.path().join("combined.png");
+            film.write(&path).expect("the PNG is written");
+            let png = image::open(&path).expect("the PNG decodes").to_rgb8();
+            assert_eq!(png.dimensions(), (SIZE as u32, SIZE as u32));
+            let (mut equal, mut worst, mut worst_at) = (0usize, 0i32, (0, 0, 0, 0.0, 0u8, 0u8));
+            for j in 0..SIZE {
+                for i in 0..SIZE {
+                    let got = png.get_pixel(i as u32, j as u32).0;
+                    let want = img.get(i, j);
+                    let mut same = true;
+                    for c in 0..3 {
+                        let w = reference::srgb8_exact(want[c]);
+                        let d = (i32::from(got[c]) - i32::from(w)).abs();
+                        same &= d == 0;
+                        if d > worst {
+                            worst = d;
+                            worst_at = (i, j, c, want[c], w, got[c]);
+                        }
                     }
+                    equal += usize::from(same);
                 }
-                equal += usize::from(same);
             }
-        }
-        let frac = equal as f64 / (SIZE * SIZE) as f64;
-        let (i, j, c, lin, w, g) = worst_at;
-        let line = format!(
-            "png {}, tolerance {tol:e}: {:.4} % of pixels equal the correctly rounded sRGB; \
+            let frac = equal as f64 / (SIZE * SIZE) as f64;
+            let (i, j, c, lin, w, g) = worst_at;
+            let line = format!(
+                "png {}, tolerance {tol:e}: {:.4} % of pixels equal the correctly rounded sRGB; \
              worst off by {worst} at ({i}, {j}) channel {c}: reference {lin:.9} → {w}, PNG {g}",
-            case.name,
-            100.0 * frac
-        );
-        eprintln!("{line}");
-        if frac < 0.999 || worst > 1 {
-            failures.push(line);
+                case.name,
+                100.0 * frac
+            );
+            eprintln!("{line}");
+            if frac < 0.999 || worst > 1 {
+                failures.push(line);
+            }
         }
     }
     assert!(
