@@ -692,10 +692,13 @@ fn terms_and_model_switches_change_the_picture() {
 }
 
 /// The exposure scales the radiance before it is clamped and encoded: the
-/// texture is the renderer's film at that exposure.
+/// texture is the renderer's film at that exposure. Its slider lines up
+/// with the step's own.
 #[test]
 fn the_exposure_scales_what_is_shown() {
     let (mut h, _log, lesson_scene) = at_scene();
+    let left = |label: &str| h.get_by_role_and_label(Role::Slider, label).rect().left();
+    assert_eq!(left(EXPOSURE_LABEL), left("kd"), "the sliders' columns");
     h.get_by_role_and_label(Role::Slider, EXPOSURE_LABEL)
         .set_value_accesskit(2.0);
     h.run();

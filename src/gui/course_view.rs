@@ -1144,13 +1144,15 @@ fn paragraph(ui: &mut egui::Ui, text: &str) {
 
 /// The step's sliders, each over a copy of the scene's value, with the
 /// lesson's range and step; the number box takes typed values. Hidden
-/// parameters show no number.
+/// parameters show no number. `more_rows` adds the caller's rows to the
+/// same grid, so their sliders line up.
 fn params_ui(
     ui: &mut egui::Ui,
     ps: &[Param],
     hidden: &[ParamKind],
     scene: &Scene,
     actions: &mut Vec<LabAction>,
+    more_rows: impl FnOnce(&mut egui::Ui, &mut Vec<LabAction>),
 ) {
     // Room for the names' column (about 100 points) and the number box.
     ui.spacing_mut().slider_width = (ui.available_width() - 190.0).clamp(100.0, 260.0);
@@ -1176,6 +1178,8 @@ fn params_ui(
                 }
                 ui.end_row();
             }
+            // The caller's rows (the exposure), in the same columns.
+            more_rows(ui, actions);
         });
 }
 

@@ -254,13 +254,9 @@ impl SceneUi {
             );
         }
         ui.add_space(8.0);
-        params_ui(ui, step.params, step.hidden, step.scene, actions);
-        for &c in step.controls {
-            ui.add_space(4.0);
-            switches_ui(ui, lab, c, step.scene, actions);
-        }
-        ui.add_space(4.0);
-        ui.horizontal(|ui| {
+        // The exposure is the grid's last row, so its slider lines up
+        // with the step's.
+        let exposure_row = |ui: &mut egui::Ui, actions: &mut Vec<LabAction>| {
             let mut e = lab.exposure();
             let name = ui.label(EXPOSURE_LABEL);
             let slider = Slider::new(&mut e, EXPOSURE_RANGE)
@@ -275,7 +271,21 @@ impl SceneUi {
             {
                 actions.push(LabAction::SetExposure(e));
             }
-        });
+            ui.end_row();
+        };
+        params_ui(
+            ui,
+            step.params,
+            step.hidden,
+            step.scene,
+            actions,
+            exposure_row,
+        );
+        for &c in step.controls {
+            ui.add_space(4.0);
+            switches_ui(ui, lab, c, step.scene, actions);
+        }
+        ui.add_space(4.0);
         if lab.light_movable() {
             ui.label(
                 RichText::new("Drag on the picture to move the light (or Shift+arrow keys).")
