@@ -3345,6 +3345,37 @@ mod tests {
     /// A renderer that keeps its terms gives, after every kind of change,
     /// the very pixels a fresh renderer gives, and recomputes only the
     /// buffers the change invalidates.
+    /// No specular pass runs, from scratch, where the scene has no
+    /// specular term: ks = 0, a black specular colour or Lambert.
+    #[test]
+    fn a_fresh_render_runs_no_specular_pass_without_a_specular_term() {
+        let settings = RenderSettings::new(96, 80);
+        type Change = fn(&mut Scene);
+        let changes: [(&str, Change, u32); 4] = [
+            ("as it is", |_| {}, 2),
+            ("ks = 0", |s| s.material.ks = 0.0, 0),
+            (
+                "black specular colour",
+                |s| s.material.specular_color = Vec3::ZERO,
+                0,
+            ),
+            ("Lambert", |s| s.model = Model::Lambert, 0),
+        ];
+        for (what, change, specular) in changes {
+            let mut s = scene();
+            change(&mut s);
+            let mut renderer = Renderer::new();
+            let mut film = Film::new(1, 1);
+            renderer.render_into(&s, &settings, &mut film);
+            let expect = TermPasses {
+                geometry: true,
+                diffuse: 2,
+                specular,
+            };
+            assert_eq!(renderer.last_passes(), expect, "{what}");
+        }
+    }
+
     #[test]
     fn cached_terms_equal_a_fresh_render_and_recompute_only_what_changed() {
         let settings = RenderSettings::new(160, 140);
