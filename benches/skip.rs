@@ -23,61 +23,23 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::Vec3;
-use shadelab::render::camera::Camera;
+use shadelab::bench;
 use shadelab::render::mesh::Shading;
-use shadelab::render::{BumpSpec, Film, MeshSpec, PixelMode, RenderSettings, Renderer, Scene};
-use shadelab::shade::{Light, Model};
+use shadelab::render::{Film, PixelMode, RenderSettings, Renderer, Scene};
+use shadelab::shade::Model;
 use std::hint::black_box;
 use std::time::Duration;
 
 /// The scene of the performance targets: Blinn-Phong, L = (1,1,1)/√3,
 /// ka 0.1, kd 0.6, ks 0.3, n = 100, Ia = 1, white.
 fn target_scene() -> Scene {
-    shadelab::bench::target_scene(Model::BlinnPhong, 100.0)
-}
-
-/// A spot light of the given half-angle over the plane, seen from above.
-fn spot_scene(half_angle: f32) -> Scene {
-    let spot = Light::spot(
-        Vec3::new(0.0, 3.0, 1.5),
-        Vec3::new(0.0, -1.0, -0.5),
-        half_angle,
-        0.0,
-        None,
-        Vec3::new(1.0, 0.9, 0.7),
-    )
-    .expect("a valid spot light");
-    Scene {
-        lights: vec![spot],
-        camera: Camera {
-            view_az: 90.0,
-            view_el: 70.0,
-            extent: 2.5,
-            ..Camera::default()
-        },
-        plane: true,
-        ..shadelab::bench::target_scene(Model::BlinnPhong, 32.0)
-    }
-}
-
-fn mesh_scene(shading: Shading) -> Scene {
-    let mut scene = shadelab::bench::target_scene(Model::BlinnPhong, 32.0);
-    scene.object.mesh = Some(MeshSpec {
-        mesh: "ico:4".to_string(),
-        shading,
-        renormalize: true,
-    });
-    scene
+    bench::target_scene(Model::BlinnPhong, 100.0)
 }
 
 /// The bump-mapped sphere, the view's half-extent `scale` times the
 /// default (2: the sphere half as wide).
 fn bump_scene(scale: f32) -> Scene {
-    let mut scene = shadelab::bench::target_scene(Model::BlinnPhong, 32.0);
-    scene.object.bump = Some(BumpSpec {
-        source: "bumps".to_string(),
-        strength: 0.05,
-    });
+    let mut scene = bench::bump_scene(0.05);
     scene.camera.extent *= scale;
     scene
 }
@@ -103,18 +65,18 @@ fn skip(c: &mut Criterion) {
             "spot_cone",
             256,
             vec![
-                ("centre 180°", spot_scene(180.0), Centre),
-                ("centre 25°", spot_scene(25.0), Centre),
-                ("aa 180°", spot_scene(180.0), Aa),
-                ("aa 25°", spot_scene(25.0), Aa),
+                ("centre 180°", bench::spot_scene(180.0), Centre),
+                ("centre 25°", bench::spot_scene(25.0), Centre),
+                ("aa 180°", bench::spot_scene(180.0), Aa),
+                ("aa 25°", bench::spot_scene(25.0), Aa),
             ],
         ),
         (
             "gouraud",
             256,
             vec![
-                ("phong", mesh_scene(Shading::Phong), Aa),
-                ("gouraud", mesh_scene(Shading::Gouraud), Aa),
+                ("phong", bench::mesh_scene("ico:4", Shading::Phong), Aa),
+                ("gouraud", bench::mesh_scene("ico:4", Shading::Gouraud), Aa),
             ],
         ),
         (

@@ -211,23 +211,31 @@ pub fn target_scene(model: Model, shininess: f32) -> Scene {
     }
 }
 
+/// The `spot-plane` family's scene: [`spot_scene`] at 25°, with a dim
+/// fill light.
 fn spot_plane_scene() -> Scene {
+    let mut scene = spot_scene(25.0);
+    scene.lights.extend(Light::directional(
+        Vec3::new(-1.0, 1.0, 1.0),
+        Vec3::new(0.15, 0.15, 0.2),
+    ));
+    scene
+}
+
+/// A hard-edged spot light of the given half-angle (degrees) over the
+/// plane and the sphere, seen from above.
+#[must_use]
+pub fn spot_scene(half_angle: f32) -> Scene {
     let spot = Light::spot(
         Vec3::new(0.0, 3.0, 1.5),
         Vec3::new(0.0, -1.0, -0.5),
-        25.0,
+        half_angle,
         0.0,
         None,
         Vec3::new(1.0, 0.9, 0.7),
     );
     Scene {
-        lights: spot
-            .into_iter()
-            .chain(Light::directional(
-                Vec3::new(-1.0, 1.0, 1.0),
-                Vec3::new(0.15, 0.15, 0.2),
-            ))
-            .collect(),
+        lights: spot.into_iter().collect(),
         camera: Camera {
             view_az: 90.0,
             view_el: 70.0,
@@ -239,7 +247,9 @@ fn spot_plane_scene() -> Scene {
     }
 }
 
-fn bump_scene(strength: f32) -> Scene {
+/// The `bump-sphere` family's scene: the `bumps` map at this strength.
+#[must_use]
+pub fn bump_scene(strength: f32) -> Scene {
     let mut scene = target_scene(Model::BlinnPhong, 32.0);
     scene.object.bump = Some(BumpSpec {
         source: "bumps".to_string(),
@@ -248,7 +258,9 @@ fn bump_scene(strength: f32) -> Scene {
     scene
 }
 
-fn mesh_scene(mesh: &str, shading: Shading) -> Scene {
+/// The mesh families' scene: this mesh, shaded so.
+#[must_use]
+pub fn mesh_scene(mesh: &str, shading: Shading) -> Scene {
     let mut scene = target_scene(Model::BlinnPhong, 32.0);
     scene.object.mesh = Some(MeshSpec {
         mesh: mesh.to_string(),
