@@ -534,6 +534,9 @@ struct Budget {
     min_frames: usize,
     /// …but no more than this many.
     max_frames: usize,
+    /// A batch of quick frames starts with untimed ones for at least this
+    /// long (see [`time_interleaved`]).
+    warm_seconds: f64,
 }
 
 impl Budget {
@@ -543,12 +546,14 @@ impl Budget {
                 seconds: 0.05,
                 min_frames: 2,
                 max_frames: 20,
+                warm_seconds: 0.002,
             }
         } else {
             Budget {
                 seconds: 0.5,
                 min_frames: 5,
                 max_frames: 200,
+                warm_seconds: 0.01,
             }
         }
     }
@@ -861,12 +866,20 @@ fn time_interleaved(
     loop {
         for ((k, times), &n) in contenders.iter_mut().zip(&mut ms).zip(&per_round) {
             let n = n.min(budget.max_frames - times.len().min(budget.max_frames));
-            // A batch of quick frames starts with an untimed one: the
-            // worker threads slept through the one-thread contenders, and
-            // waking them (tens of µs to a millisecond here) is not the
-            // renderer's time. A slow frame's wake-up is lost in it.
+            // A batch of quick frames starts with untimed ones, for at
+            // least `warm_seconds`: the worker threads slept through the
+            // one-thread contenders, and waking them (tens of µs to a
+            // millisecond here) is not the renderer's time; nor is the
+            // slower phase this host falls into for a while after one
+            // thread has worked alone, which a few milliseconds of frames
+            // on both threads end (one frame did not). A slow frame's
+            // wake-up is lost in it.
             if n > 1 {
+                let warm = Instant::now();
                 k.frame(case, one_thread);
+                while warm.elapsed().as_secs_f64() < budget.warm_seconds {
+                    k.frame(case, one_thread);
+                }
             }
             for _ in 0..n {
                 let t = Instant::now();
