@@ -3342,9 +3342,6 @@ mod tests {
         );
     }
 
-    /// A renderer that keeps its terms gives, after every kind of change,
-    /// the very pixels a fresh renderer gives, and recomputes only the
-    /// buffers the change invalidates.
     /// No specular pass runs, from scratch, where the scene has no
     /// specular term: ks = 0, a black specular colour or Lambert.
     #[test]
@@ -3376,6 +3373,9 @@ mod tests {
         }
     }
 
+    /// A renderer that keeps its terms gives, after every kind of change,
+    /// the very pixels a fresh renderer gives, and recomputes only the
+    /// buffers the change invalidates.
     #[test]
     fn cached_terms_equal_a_fresh_render_and_recompute_only_what_changed() {
         let settings = RenderSettings::new(160, 140);
