@@ -2102,8 +2102,12 @@ impl SpecPass<'_> {
     /// is below the pass's cull level, [`SPEC_CULL`] of its bound (the
     /// frame's own `near` is for the frame's level, which is another).
     fn near(&self) -> bool {
-        self.frame.lights[0].specular
-            && near_suffices(f64::from(self.shininess), f64::from(self.tol * SPEC_CULL))
+        self.frame.lights[0].specular && near_suffices(f64::from(self.shininess), self.cull())
+    }
+
+    /// The cull level: [`SPEC_CULL`] of the pass's bound.
+    fn cull(&self) -> f64 {
+        f64::from(self.tol * SPEC_CULL)
     }
 
     /// Where the factor can exceed [`SPEC_CULL`] of the bound, for a
@@ -2114,7 +2118,7 @@ impl SpecPass<'_> {
         let FrameLightKind::Directional { hv, .. } = light.kind else {
             return None;
         };
-        let cull = f64::from(self.tol * SPEC_CULL);
+        let cull = self.cull();
         Some(hv.defined.then(|| {
             let mut lobe = lobe_bounds(
                 self.model,
